@@ -2,22 +2,31 @@
 # Run it with:  snakemake --cores all        (results/ and reports/default.md)
 study: default
 
-# Track files, any format of docs/tracks.md; a track's name is its file stem.
+# Track files, any format of docs/tracks.md; a track's name is its file stem.  A mapping
+# {file, name, irregularity} is a scenario: the same file with track irregularities
+# (docs/irregularities.md); the report sets each beside its smooth track.
 tracks:
   - tracks/paper-path.yaml
   - tracks/mountain-freight.yaml
   - tracks/main-line.yaml
+  - {file: tracks/paper-path.yaml, irregularity: {spectrum: erri, level: low}}
+  - {file: tracks/mountain-freight.yaml, irregularity: {spectrum: erri, level: low}}
+  - {file: tracks/main-line.yaml, irregularity: {spectrum: erri, level: low}}
 track_options:
   ds: 0.5          # m, station step of the simulation
 
-# Sampled parameters: names as in docs/model.md (SI units), plus speed_kmh (km/h)
-# and damage_exponent (the power n of the damage law).
+# Sampled parameters: names as in docs/model.md (SI units), plus speed_kmh (km/h),
+# damage_exponent (the power n of the damage law) and the irregularity factors: the
+# amplitude factor on the spectrum and the realisation (a pool of irregularity.pool tracks);
+# on the smooth tracks the two have no effect (their indices there are zero).
 parameters:
-  fill_level:       {distribution: uniform, low: 0.3,   high: 0.9,   unit: "1"}
-  liquid_damping:   {distribution: uniform, low: 1000,  high: 5000,  unit: N m s/rad}
-  spring_stiffness: {distribution: uniform, low: 3.5e+6, high: 6.5e+6, unit: N/m}
-  speed_kmh:        {distribution: uniform, low: 30,    high: 70,    unit: km/h}
-  damage_exponent:  {distribution: uniform, low: 3,     high: 4,     unit: "1"}
+  fill_level:         {distribution: uniform, low: 0.3,   high: 0.9,   unit: "1"}
+  liquid_damping:     {distribution: uniform, low: 1000,  high: 5000,  unit: N m s/rad}
+  spring_stiffness:   {distribution: uniform, low: 3.5e+6, high: 6.5e+6, unit: N/m}
+  speed_kmh:          {distribution: uniform, low: 30,    high: 70,    unit: km/h}
+  damage_exponent:    {distribution: uniform, low: 3,     high: 4,     unit: "1"}
+  irregularity_scale: {distribution: uniform, low: 0.5,   high: 1.0,   unit: "1"}
+  irregularity_seed:  {distribution: uniform, low: 0,     high: 1,     unit: "1"}
 
 # Values of the parameters that are not sampled (Table 1 of the paper by default).
 fixed: {}
@@ -25,14 +34,15 @@ fixed: {}
 model:
   sloshing_model: paper    # paper | modal (linear sloshing theory, docs/sloshing.md)
   hold: foh                # first-order hold: exact for clothoid transitions
-  layout: paper            # paper: one contact point per side | tank-car: 2 bogies x 2 axles
+  layout: tank-car         # paper: one contact point per side | tank-car: 2 bogies x 2 axles
+                           # (the irregularities are averaged over the wheels: docs/irregularities.md)
   cars: 1
   segment_length: 10.0     # m
   references: [frozen, damped]
 
 sampling:
   method: sobol            # sobol (Saltelli/Sobol sequence) | morris (screening)
-  n: 4096                  # base samples (power of two); runs = n (k + 2) per track
+  n: 2048                  # base samples (power of two); runs = n (k + 2) per track
   second_order: false
   scramble: true
   seed: 20261212
@@ -60,7 +70,7 @@ field:
   threshold: 2.0       # relative segment damage whose exceedance probability is mapped
   ci_segments: 32      # segments with bootstrap CIs of their indices
 
-chunk_size: 8192           # runs per simulate job
+chunk_size: 9216           # runs per simulate job (2 per track)
 
 paper:
   enabled: true

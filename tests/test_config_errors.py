@@ -217,6 +217,34 @@ CONFIG_CASES = [
         "(tracks/paper-path.yaml and tracks/paper-path.yaml)",
     ),
     (_with("tracks", ["tracks"]), "tracks[0]: 'tracks' is not a file"),
+    (_with("tracks", [42]), "tracks[0]: needs a string or a mapping, got 42"),
+    (_with("tracks", [{"name": "x"}]), "tracks[0]: missing key 'file'"),
+    (
+        _with("tracks", [{"file": PAPER, "irregularity": {"spectrum": "erri", "class": 4}}]),
+        "tracks[0].irregularity.class: the ERRI spectra take a level (low, high), not a class",
+    ),
+    (
+        _with("tracks", [{"file": PAPER, "irregularity": {"spectrum": "fra"}}]),
+        "tracks[0].irregularity.class: give the FRA class (1-6) or sample irregularity_class",
+    ),
+    (
+        _with("tracks", [{"file": PAPER, "irregularity": {"spectrum": "fra", "class": 4, "x": 1}}]),
+        "tracks[0].irregularity.x: unknown key; allowed: spectrum, class, level, band, seed, pool",
+    ),
+    (
+        _with("tracks", [PAPER, {"file": PAPER, "name": "paper-path", "irregularity": None}]),
+        "tracks[1]: two tracks named 'paper-path' (tracks/paper-path.yaml and "
+        "tracks/paper-path.yaml); rename one file, or give the entry a name",
+    ),
+    (
+        _with("tracks", [{"file": PAPER, "name": "a b"}]),
+        "tracks[0]: the track name 'a b' (the entry's name) is used in result paths",
+    ),
+    (
+        _with("parameters.irregularity_seed", {"distribution": U, "low": 0, "high": 1}),
+        "parameters.irregularity_seed: needs an irregularity section (e.g. irregularity: "
+        "{spectrum: fra, class: 4}) or a track with one",
+    ),
     (_with("study", "my study"), "study: 'my study' may only contain letters, digits, '_' and '-'"),
     (_with("study", "paper"), "study: 'paper' is the name of the paper reproduction's report"),
     (_with("chunk_size", 0), "chunk_size: must be >= 1, got 0"),

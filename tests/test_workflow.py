@@ -450,15 +450,24 @@ def test_a_study_on_irregular_track(tmp_path):
     cfg = CONFIGS / "irregular.yaml"
     proc = snakemake(wd, configfile=cfg)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    res = wd / "results" / "irregular" / "main-line"
+    res = wd / "results" / "irregular" / "main-line-fra"
     with xr.open_dataset(res / "sobol.nc") as ind:
         st = ind["ST"].sel(output="unloading_ratio_left")
         assert float(st.sel(parameter="liquid_damping")) > 0.05
         assert float(st.sel(parameter="irregularity_seed")) > 0.05  # the random track itself
+    # the same design on the smooth file: the irregularity factors change nothing, so their
+    # total indices vanish exactly (f(A_B^i) = f(A) run by run)
+    with xr.open_dataset(res.parent / "main-line" / "sobol.nc") as ind:
+        for p in ("irregularity_class", "irregularity_seed"):
+            assert np.all(ind["ST"].sel(parameter=p).values == 0.0)
+    report = (wd / "reports" / "irregular.md").read_text()
+    assert "## Smooth and irregular track: how much the liquid matters" in report
+    assert "**`main-line`: smooth, and `main-line-fra` (FRA" in report
+    assert (wd / "reports" / "irregular" / "scenarios-liquid_damping.png").is_file()
     other = write_config(tmp_path / "b", {**yaml.safe_load(cfg.read_text()), "chunk_size": 40})
     proc = snakemake(other.parent, configfile=other)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    f = "results/irregular/main-line/runs.nc"
+    f = "results/irregular/main-line-fra/runs.nc"
     with xr.open_dataset(wd / f) as a, xr.open_dataset(other.parent / f) as b:
         drop = ("history", "source", "configuration")  # the chunk size is in the provenance
         a.attrs = {k: v for k, v in a.attrs.items() if k not in drop}

@@ -89,7 +89,8 @@ rule report:
             fig=FIGURES + FIELD_FIGURES,
         ),
     output:
-        f"{REPORTS}/{NAME}.md",
+        report=f"{REPORTS}/{NAME}.md",
+        scenarios=SCENARIO_FIGURES,
     log:
         f"{LOGS}/report.log",
     conda:
@@ -101,6 +102,9 @@ rule report:
         # the rest of the configuration comes from the files' provenance (sobol.nc)
         study=NAME,
         tracks=TRACKS,
+        track_entries=STUDY["tracks"],
+        irregularity=TRACK_IRREGULARITY,
+        scenarios=SCENARIO_PAIRS,
         track_options=STUDY["track_options"],
     script:
         "../scripts/report.py"

@@ -46,6 +46,15 @@ RESULTS = f"{STUDY['results_dir']}/{NAME}"
 LOGS = f"{RESULTS}/logs"
 REPORTS = STUDY["reports_dir"]
 TRACKS = study_config.track_names(STUDY)
+# each track's irregularity spec (None: smooth), from the study's or the entry's section
+TRACK_IRREGULARITY = study_config.track_irregularities(STUDY)
+# (smooth, irregular) tracks that run the same file: the report sets them side by side
+SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
+SCENARIO_FIGURES = [
+    f"{REPORTS}/{NAME}/scenarios-liquid_damping.{ext}"
+    for ext in ("png", "svg")
+    if SCENARIO_PAIRS
+]
 N_RUNS = study_config.n_runs(STUDY)
 N_CHUNKS = study_config.n_chunks(STUDY)
 FIGURES = ["indices", "convergence", "scatter", "profiles", "validity"]
@@ -60,6 +69,10 @@ wildcard_constraints:
 
 def track_file(wildcards):
     return TRACKS[wildcards.track]
+
+
+def track_irregularity(wildcards):
+    return TRACK_IRREGULARITY[wildcards.track]
 
 
 def chunk_files(wildcards):
@@ -116,6 +129,7 @@ def study_targets():
             fig=FIGURES + FIELD_FIGURES,
             ext=["png", "svg"],
         ),
+        *SCENARIO_FIGURES,
         f"{REPORTS}/{NAME}.md",
     ]
 

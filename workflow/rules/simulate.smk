@@ -34,6 +34,7 @@ rule prepare_track:
         runtime=10,
     params:
         options=STUDY["track_options"],
+        irregularity=track_irregularity,
     script:
         "../scripts/prepare_track.py"
 
@@ -79,7 +80,7 @@ rule simulate:
         chunk_size=STUDY["chunk_size"],
         fixed=STUDY["fixed"],
         model=STUDY["model"],
-        irregularity=STUDY["irregularity"],
+        irregularity=track_irregularity,
     script:
         "../scripts/simulate.py"
 

@@ -25,8 +25,18 @@ properties:
   tracks:
     type: array
     minItems: 1
-    items: {type: string}
-    description: track files (any format of docs/tracks.md); each track's name is its file stem
+    items:
+      type: [string, object]
+      description: "a track file, or a scenario {file, name, irregularity}"
+      additionalProperties: false
+      required: [file]
+      properties:
+        file: {type: string, description: "track file (any format of docs/tracks.md)"}
+        name: {type: string, description: "the scenario's name in result paths (default: the file stem, plus the spectrum and level of its own irregularity)"}
+        irregularity:
+          $ref: "#/properties/irregularity"
+          description: "this track's irregularities, replacing the study's irregularity section (null: smooth)"
+    description: "track files (any format of docs/tracks.md; a track's name is its file stem) or scenarios {file, name, irregularity} (docs/workflow.md)"
   track_options:
     type: object
     additionalProperties: false

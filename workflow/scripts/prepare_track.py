@@ -4,6 +4,9 @@ resampled track as NetCDF for the simulate jobs.
 By hand: python workflow/scripts/prepare_track.py [--configfile FILE] [track=NAME]
 """
 
+import dataclasses
+import json
+
 from _helpers import history, job_name, mock_snakemake
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
@@ -15,11 +18,16 @@ def main(snakemake):
     options = {k: v for k, v in snakemake.params.options.items() if v is not None}
     with job_log(snakemake.log[0], job_name(snakemake)) as log:
         track = load_track(snakemake.input[0], **options)
+        # the study's name of the track (a scenario may run one file with irregularities)
+        track = dataclasses.replace(track, name=snakemake.wildcards.track)
+        data = track_dataset(track)
+        irr = snakemake.params.irregularity
+        data.attrs["irregularity"] = json.dumps(irr) if irr else "none (smooth design geometry)"
         write_netcdf(
-            track_dataset(track),
+            data,
             snakemake.output[0],
             title=f"Track {track.name} resampled at ds = {track.ds:g} m (railslosh)",
-            config={"track_options": snakemake.params.options},
+            config={"track_options": snakemake.params.options, "irregularity": irr},
             history=history(snakemake),
         )
         log.info(

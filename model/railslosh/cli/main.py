@@ -141,7 +141,11 @@ def _irregular_track(args):
         }
         if args.irregularity_band:
             source["band"] = list(args.irregularity_band)
-    return irregular.attach(track, irregular.irregularity_for(track, source))
+    from railslosh.damage.layout import axle_layout
+
+    # the car feels the irregularity averaged over its wheels (paper layout: one point)
+    offsets = axle_layout(args.layout).offsets
+    return irregular.attach(track, irregular.irregularity_for(track, source, offsets=offsets))
 
 
 #: exit status of a run whose result is not valid (a wheel lifted off: the linear model no

@@ -28,6 +28,16 @@ from pathlib import Path
 
 from railslosh.errors import UserError
 from railslosh.study.config_irregularity import check_irregularity
+from railslosh.study.config_tracks import (  # noqa: F401  (re-exported)
+    RESERVED_TRACK_NAMES,
+    TRACK_NAME,
+    TRACK_SUFFIXES,
+    check_tracks,
+    scenario_pairs,
+    track_entries,
+    track_irregularities,
+    track_names,
+)
 
 __all__ = [
     "MAX_DS",
@@ -36,17 +46,15 @@ __all__ = [
     "load_yaml",
     "n_chunks",
     "n_runs",
+    "scenario_pairs",
+    "track_entries",
+    "track_irregularities",
     "track_names",
     "validate_study",
 ]
 
 #: largest station step (m): the curves of real tracks need a few metres at most
 MAX_DS = 5.0
-#: suffixes of the track readers (docs/tracks.md)
-TRACK_SUFFIXES = (".csv", ".yaml", ".yml", ".json", ".geojson")
-#: a track's name (its file's stem) becomes a folder and a wildcard value
-TRACK_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-RESERVED_TRACK_NAMES = ("logs",)
 #: study names that would collide with the paper reproduction's reports
 RESERVED_STUDY_NAMES = ("paper", "paper-reproduction")
 #: normal distributions are unbounded: mean +- this many sd must lie in the allowed range
@@ -348,33 +356,6 @@ def _check_sampling(sampling: Mapping) -> None:
         )
 
 
-def _check_tracks(cfg: Mapping) -> None:
-    names: dict[str, str] = {}
-    for i, path in enumerate(cfg["tracks"]):
-        where = f"tracks[{i}]"
-        p = Path(path)
-        if not p.exists():
-            _fail(f"{where}: file '{path}' does not exist")
-        if not p.is_file():
-            _fail(f"{where}: '{path}' is not a file")
-        if p.suffix.lower() not in TRACK_SUFFIXES:
-            _fail(
-                f"{where}: '{path}' has an unknown track format '{p.suffix or '(none)'}'; "
-                f"allowed: {', '.join(TRACK_SUFFIXES)}"
-            )
-        name = p.stem
-        if not TRACK_NAME.fullmatch(name) or name in RESERVED_TRACK_NAMES:
-            _fail(
-                f"{where}: the track name '{name}' (the file's stem) is used in result paths: "
-                "it must "
-                "start with a letter or digit and contain only letters, digits, '_', '-' and '.', "
-                f"and not be {', '.join(RESERVED_TRACK_NAMES)}; rename or copy the file"
-            )
-        if name in names:
-            _fail(f"{where}: two tracks named '{name}' ({names[name]} and {path}); rename one file")
-        names[name] = path
-
-
 def _check_geometry(cfg: Mapping) -> None:
     ds = float(cfg["track_options"]["ds"])
     if ds > MAX_DS:
@@ -436,7 +417,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
         _in_range(where, name, registry[name], value)
     check_irregularity(cfg, sampled, _fail)
     _check_sampling(cfg["sampling"])
-    _check_tracks(cfg)
+    check_tracks(cfg, _fail)
     _check_geometry(cfg)
     _check_outputs(cfg)
     if cfg["paper"]["enabled"]:
@@ -447,11 +428,6 @@ def validate_study(config: Mapping, schema=None) -> dict:
 
 
 # --- derived numbers (what the DAG needs) ---------------------------------------------------
-
-
-def track_names(cfg: Mapping) -> dict[str, str]:
-    """name (the file's stem) -> track file, in the order of ``tracks``."""
-    return {Path(p).stem: p for p in cfg["tracks"]}
 
 
 def n_runs(cfg: Mapping) -> int:

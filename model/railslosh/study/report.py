@@ -191,8 +191,51 @@ def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
     return md
 
 
+def scenarios_section(pair_list, sobol_paths, labels, figure: str | None) -> list[str]:
+    """The smooth tracks beside their irregular scenarios: the liquid damping's indices."""
+    from railslosh.study.scenarios import PARAMETER, side_by_side
+
+    if not pair_list:
+        return []
+    indices = {}
+    for name in {n for pair in pair_list for n in pair}:
+        sp = next(p for p in sobol_paths if Path(p).parent.name == name)
+        with xr.open_dataset(sp) as ind:
+            indices[name] = ind.load()
+    table = side_by_side(pair_list, indices, labels)
+    if not table:
+        return []
+    return [
+        "## Smooth and irregular track: how much the liquid matters",
+        "",
+        "On the smooth design geometry the clothoid transitions hardly excite the slosh mode; "
+        "track irregularities (docs/irregularities.md) excite it over a broad band. The same "
+        f"design on the same track file, smooth and irregular: the indices of {PARAMETER} "
+        "(the liquid's damping) side by side, with the total indices of the irregularity "
+        "factors on the irregular track (the realisation's, `irregularity_seed`, is the share "
+        "of the output's variance that comes from the random track itself; the amplitude's, "
+        "`irregularity_scale`, that from how rough the track is). On the smooth track those "
+        "factors have no effect and their indices are zero. Indices ± their 95 % bootstrap "
+        "CI.",
+        "",
+        *table,
+        "",
+        *([f"![Liquid damping, smooth and irregular]({figure})", ""] if figure else []),
+    ]
+
+
 def write_report(
-    path, *, config: dict, tracks: dict, runs_paths, sobol_paths, figure_dir, field_paths=()
+    path,
+    *,
+    config: dict,
+    tracks: dict,
+    runs_paths,
+    sobol_paths,
+    figure_dir,
+    field_paths=(),
+    scenarios=(),
+    scenario_labels=None,
+    scenario_figure=None,
 ) -> None:
     path = Path(path)
     rel = os.path.relpath(figure_dir, path.parent)
@@ -223,6 +266,8 @@ def write_report(
         "to read first; the raw ratio's indices tell which parameters drive the extreme cases.",
         "",
     ]
+    figure = os.path.relpath(scenario_figure, path.parent) if scenario_figure else None
+    md += scenarios_section(list(scenarios), sobol_paths, scenario_labels or {}, figure)
     for name in tracks:
         rp = next(p for p in runs_paths if Path(p).parent.name == name)
         sp = next(p for p in sobol_paths if Path(p).parent.name == name)
@@ -245,8 +290,9 @@ def write_report(
             if np.isfinite(hsr).any()
             else "No valid run has a hot-spot ratio."
         )
+        irr = (scenario_labels or {}).get(name)
         md += [
-            f"## Track `{name}` ({tracks[name]})",
+            f"## Track `{name}` ({tracks[name]}{', ' + irr if irr else ''})",
             "",
             f"{n} runs, {invalid} not valid. {spread}",
             "",

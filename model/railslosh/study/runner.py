@@ -84,12 +84,8 @@ def run_chunk(
             columns["seed"] = int(spec.get("seed", 1)) + np.minimum(
                 (np.clip(u, 0.0, 1.0) * pool).astype(int), pool - 1
             )
-    else:
-        for name in IRREGULARITY_FACTORS:
-            if name in sub.data_vars:
-                raise StudyError(
-                    f"parameters.{name}: needs an irregularity section in the study configuration"
-                )
+    # on a smooth track the irregularity factors have no effect (a study may sample them
+    # for its irregular tracks): their indices there are zero
     keys = list(zip(*columns.values(), strict=True)) if columns else [()] * n
     parts = []
     for key in dict.fromkeys(keys):
@@ -104,7 +100,9 @@ def run_chunk(
                 spec["class"] = int(choice["class"])
             if "seed" in choice:
                 spec["seed"] = int(choice["seed"])
-            trk = irregular.attach(track, irregular.from_spectrum(track, spec))
+            trk = irregular.attach(
+                track, irregular.from_spectrum(track, spec, offsets=wheel_offsets(model))
+            )
         m = {**model, **{k: v for k, v in choice.items() if k not in ("class", "seed")}}
         part = _run(trk, sub.isel(run=idx), fixed, m, backend, profile)
         parts.append(part.assign_coords(run=sub["run"].values[idx]))
@@ -122,6 +120,15 @@ def run_chunk(
     for key in columns:
         res.attrs[key] = "per run"
     return res
+
+
+def wheel_offsets(model: Mapping) -> tuple[float, ...]:
+    """The wheel positions of the model's axle layout (m): the irregularities are averaged
+    over them (the car body feels the mean of its wheelsets; the ``paper`` layout's single
+    contact point filters nothing; docs/irregularities.md, "What the car feels")."""
+    from railslosh.damage.layout import axle_layout
+
+    return axle_layout(model["layout"]).offsets
 
 
 def _run(
