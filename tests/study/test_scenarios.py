@@ -47,7 +47,8 @@ def test_entries_names_and_irregularities():
         irregularity=study_irr,
     )
     cfg = validate_study(cfg, SCHEMA)
-    assert list(track_names(cfg)) == ["paper-path", "paper-path-erri-low", "main-line", "rough-main"]
+    names = ["paper-path", "paper-path-erri-low", "main-line", "rough-main"]
+    assert list(track_names(cfg)) == names
     irr = track_irregularities(cfg)
     assert irr["paper-path"] == study_irr
     assert irr["paper-path-erri-low"] == {**config_tracks.IRREGULARITY_DEFAULTS, **ERRI}

@@ -105,7 +105,5 @@ def scenario_pairs(cfg: Mapping) -> list[tuple[str, str]]:
         if not e["irregularity"]:
             smooth.setdefault(e["file"], e["name"])
     return [
-        (smooth[e["file"]], e["name"])
-        for e in entries
-        if e["irregularity"] and e["file"] in smooth
+        (smooth[e["file"]], e["name"]) for e in entries if e["irregularity"] and e["file"] in smooth
     ]

@@ -1,7 +1,7 @@
 """Irregular-track scenarios beside their smooth tracks: how much the liquid matters.
 
 A study may run one track file twice, smooth and with track irregularities (a scenario entry
-of ``tracks``, :mod:`railslosh.study.config_tracks`).  :func:`railslosh.study.config_tracks.scenario_pairs` finds those pairs;
+of ``tracks``, :mod:`railslosh.study.config_tracks`, whose ``scenario_pairs`` finds the pairs).
 :func:`side_by_side` tabulates, for each pair and output, a parameter's indices (the liquid
 damping's by default) on the smooth and on the irregular track, with the share of the
 variance that the irregularities' own factors (the realisation, the amplitude) take on the
@@ -94,9 +94,7 @@ def plot_side_by_side(pair_list, indices: Mapping[str, xr.Dataset], path, parame
                 for o in outs
             ]
             ax.bar(x + shift, st, 0.4, yerr=ci, capsize=3, label=f"{what} ({name})")
-        ax.set_xticks(
-            x, [o.replace("_", " ") for o in outs], fontsize=7, rotation=35, ha="right"
-        )
+        ax.set_xticks(x, [o.replace("_", " ") for o in outs], fontsize=7, rotation=35, ha="right")
         ax.set_title(smooth, fontsize=9)
         ax.set_ylabel(f"ST of {parameter} [-]")
         ax.grid(axis="y", alpha=0.3)
