@@ -108,6 +108,7 @@ def test_table_has_a_row_for_each_required_quantity(rep):
         "modal",
         "Tank-car layout",
         "## Sensitivity to the track",
+        "### Irregular track",
     ):
         assert heading in text
     for stem in paper.FIGURES:

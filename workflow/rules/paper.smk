@@ -52,6 +52,12 @@ rule paper:
             category="Paper reproduction",
             labels={"figure": "modal vs paper"},
         ),
+        irregular=report(
+            f"{REPORTS}/paper/irregular-track.png",
+            caption="../report/paper.rst",
+            category="Paper reproduction",
+            labels={"figure": "irregular track"},
+        ),
         svg=expand(f"{REPORTS}/paper/{{name}}.svg", name=PAPER_FIGURES),
     log:
         # not under the study: the reproduction is the same for every study

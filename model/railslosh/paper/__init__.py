@@ -1,8 +1,9 @@
 """Reproduction of the paper: its Figures 3-9 and a side-by-side table of its numbers.
 
 Deterministic scenarios on the bundled ``paper-path`` track (:mod:`.settings` lists
-them); beyond the paper, the ``modal`` sloshing model, the ``tank-car`` axle layout and a
-variant of the track with abrupt curvature changes.
+them); beyond the paper, the ``modal`` sloshing model, the ``tank-car`` axle layout, a
+variant of the track with abrupt curvature changes and 32 fixed realisations of irregular
+track per FRA class 4 and 6 (:mod:`.beyond`).
 
 Entry point: :func:`reproduce` (computations, figures, Markdown table).  The pieces can be
 used on their own:
@@ -13,6 +14,7 @@ used on their own:
 ``physics``            Figure 3's free response, the pendulum alone, roll/slosh coupling
 ``tracks``             the abrupt-track variant, transition lengths, station descriptions
 ``scenarios``          the sweeps and :func:`compute` -> :class:`Reproduction`
+``beyond``             the irregular track: :func:`irregular_study`, :class:`Spread`
 ``numbers``            the derived numbers (:func:`headline`, :func:`force_numbers`, ...)
 ``figures``            :func:`make_figures`
 ``table``              :func:`table_rows`, the side-by-side table
@@ -36,6 +38,10 @@ _LAZY = {
     "scenario_grid": "scenarios",
     "histories": "scenarios",
     "profiles": "scenarios",
+    "irregular_study": "scenarios",
+    "IrregularStudy": "beyond",
+    "Spread": "beyond",
+    "spread": "beyond",
     "make_figures": "figures",
     "table_rows": "table",
     "Row": "table",

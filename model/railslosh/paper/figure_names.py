@@ -17,4 +17,10 @@ FIGURES = {
     "fig8-damage-distribution": "Figure 8: damage per segment along the track",
     "fig9-max-min-ratio": "Figure 9: maximum-to-minimum segment damage against speed",
     "modal-vs-paper": ("Beyond the paper: the modal sloshing model against the paper's pendulum"),
+    "irregular-track": (
+        "Beyond the paper: hot-spot ratio and sloshing effect against speed on irregular track"
+    ),
 }
+
+#: figures shown in their own section of the report, not in the list of figures
+IN_SECTIONS = ("irregular-track",)

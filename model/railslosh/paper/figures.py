@@ -8,6 +8,7 @@ import numpy as np
 
 from railslosh.track.geometry import Track
 
+from .beyond import fig_irregular
 from .figure_names import FIGURES
 from .numbers import value_at
 from .scenarios import Reproduction
@@ -336,6 +337,7 @@ FIGURE_MAKERS = {
     "fig8-damage-distribution": fig_profiles,
     "fig9-max-min-ratio": fig_ratio,
     "modal-vs-paper": fig_modal,
+    "irregular-track": fig_irregular,
 }
 
 

@@ -17,7 +17,9 @@ from railslosh.io.atomic import atomic_write_text
 from railslosh.quantities.inputs import PARAMETERS, defaults
 from railslosh.vehicle.sloshing import centroid_distance, modal_pendulum
 
-from .figure_names import FIGURES
+from .beyond import FIGURE as IRREGULAR_FIGURE
+from .beyond import irregular_markdown
+from .figure_names import FIGURES, IN_SECTIONS
 from .figures import make_figures
 from .markdown import fmt, md_table, ratio_text, template
 from .numbers import Headline, headline
@@ -56,12 +58,31 @@ def inconsistencies(rep: Reproduction) -> list[str]:
     return text.split("\n")
 
 
-def _figure_blocks(out_md: Path, fig_dir) -> str:
+def _figure_block(out_md: Path, fig_dir, stem: str) -> str:
     rel = Path(os.path.relpath(Path(fig_dir), out_md.parent))
-    return "\n\n".join(
+    caption = FIGURES[stem]
+    return (
         f"![{caption}]({(rel / (stem + '.png')).as_posix()})\n\n"
         f"*{caption}* ([SVG]({(rel / (stem + '.svg')).as_posix()}))"
-        for stem, caption in FIGURES.items()
+    )
+
+
+def _figure_blocks(out_md: Path, fig_dir) -> str:
+    """The list of figures (those shown in their own section left out)."""
+    return "\n\n".join(
+        _figure_block(out_md, fig_dir, stem) for stem in FIGURES if stem not in IN_SECTIONS
+    )
+
+
+def irregular_section(rep: Reproduction, out_md: Path, fig_dir) -> str:
+    """The section on the irregular track (:mod:`.beyond`), with its figure."""
+    if rep.irregular is None:
+        return ""
+    slosh_hz = float(
+        rep.modes["undamped_frequency"].sel(model="paper", damping=DAMPINGS["medium"], mode=1)
+    )
+    return "\n\n" + irregular_markdown(
+        rep.irregular, slosh_hz, _figure_block(out_md, fig_dir, IRREGULAR_FIGURE)
     )
 
 
@@ -278,6 +299,7 @@ def render_markdown(rep: Reproduction, rows: list[Row], out_md, fig_dir) -> str:
         track_variant=track_variant_markdown(rep, h),
         inconsistencies="\n".join(inconsistencies(rep)),
         beyond=beyond_markdown(rep, h),
+        irregular=irregular_section(rep, out_md, fig_dir),
     )
     return text + "\n\n"  # the report has always ended with a blank line
 

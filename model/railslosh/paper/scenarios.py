@@ -1,7 +1,8 @@
 """The scenario sweeps of the reproduction and :func:`compute`, which runs them all.
 
 Beyond the paper's own scenarios: the ``modal`` sloshing model, the ``tank-car`` axle
-layout and a variant of the track with abrupt curvature changes.
+layout, a variant of the track with abrupt curvature changes and the irregular track
+(:mod:`.beyond`).
 """
 
 from __future__ import annotations
@@ -18,6 +19,8 @@ from railslosh.simulation.response import natural_modes, simulate
 from railslosh.simulation.setup import as_track
 from railslosh.track.geometry import Track
 
+from .beyond import IrregularStudy
+from .beyond import study as irregular_study
 from .physics import free_response_log, pendulum_frequency
 from .settings import (
     DAMPINGS,
@@ -168,6 +171,7 @@ class Reproduction:
     hist_abrupt: xr.Dataset | None
     timings: dict[str, float] = field(default_factory=dict)
     rows: list = field(default_factory=list)  # table rows (table.Row), set by reproduce
+    irregular: IrregularStudy | None = None  # the realisations on irregular track (beyond.py)
 
 
 _MODELS = ("paper", "modal")
@@ -266,6 +270,8 @@ def compute(track_path, settings: Settings | None = None, *, log=None) -> Reprod
     prof = profiles(hist)
     hist_modal = histories(trk, sloshing_model="modal")
     tick("histories")
+    irregular = irregular_study(trk, speeds)
+    tick("irregular")
     return Reproduction(
         s,
         trk,
@@ -279,4 +285,5 @@ def compute(track_path, settings: Settings | None = None, *, log=None) -> Reprod
         hist_modal,
         hist_abrupt,
         timings,
+        irregular=irregular,
     )
