@@ -56,8 +56,8 @@ def runs(track, speeds, laws=LAWS, *, irregularity=None, damping: float = DAMPIN
     law: one :func:`stream_measures` batch per cargo.
 
     Returns dims ``(speed, law, rail)``: ``<measure>_<cargo>`` for the measures of
-    :data:`_KEPT`, ``sloshing_effect`` (percent, against :data:`REFERENCE`), ``lifted``
-    (a wheel of either cargo on either rail at or below zero force) and ``stable``."""
+    :data:`_KEPT`, ``sloshing_effect`` (percent, against :data:`REFERENCE`) and ``lifted``
+    (a wheel of either cargo on either rail at or below zero force)."""
     trk = as_track(track)
     if irregularity is not None:
         trk = irregular.attach(trk, irregularity)
@@ -74,6 +74,8 @@ def runs(track, speeds, laws=LAWS, *, irregularity=None, damping: float = DAMPIN
     for cargo in CARGOES:
         meas[cargo], ok, plan, *_ = stream_measures(trk, params, cargo=cargo, **kw)
         stable &= ok
+    if not stable.all():
+        raise RuntimeError("unstable scenario in the irregular-track study")
     with np.errstate(divide="ignore", invalid="ignore"):
         effect = outputs.spec_of("sloshing_effect").compute(meas["sloshing"], meas[REFERENCE])
     lifted = np.logical_or.reduce([(meas[c]["min_force"] <= 0).any(axis=1) for c in CARGOES])
@@ -85,12 +87,11 @@ def runs(track, speeds, laws=LAWS, *, irregularity=None, damping: float = DAMPIN
     }
     data["sloshing_effect"] = (dims, effect.reshape(shape + (2,)))
     data["lifted"] = (("speed", "law"), lifted.reshape(shape))
-    data["stable"] = (("speed", "law"), stable.reshape(shape))
     coords = {"speed": speeds, "law": np.asarray(laws).astype(int), "rail": list(outputs.RAILS)}
     return xr.Dataset(data, coords=coords, attrs={"n_segments": plan.n_segments})
 
 
-def spec_of(spectrum_class, seed: int, *, band=BAND, scale: float = 1.0) -> dict:
+def irregularity_spec(spectrum_class, seed: int, *, band=BAND, scale: float = 1.0) -> dict:
     """The irregularity spectrum spec of one realisation."""
     return {
         "spectrum": SPECTRUM,
@@ -111,22 +112,14 @@ class IrregularStudy:
     scale: float = 1.0
     meta: dict = field(default_factory=dict)
 
-    def spread(self, name: str, spectrum_class, speed: float, law=None, rail: str = RAIL):
-        """:class:`Spread` of ``name`` over the seeds at one class and speed (and law)."""
-        g = self.grid.sel(**{"class": spectrum_class}, speed=speed)
-        if law is not None:
-            g = g.sel(law=law)
-        else:  # a measure that does not depend on the law (a force): the first law's runs
-            g = g.isel(law=0)
-        values = g[name].sel(rail=rail) if "rail" in g[name].dims else g[name]
-        valid = ~g["lifted"].values & g["stable"].values
-        return spread(values.values, valid)
+    def spread(self, name: str, spectrum_class, speed: float, law, rail: str = RAIL):
+        """:class:`Spread` of ``name`` over the seeds at one class, speed and law; the
+        realisations with lift-off left out."""
+        g = self.grid.sel(**{"class": spectrum_class}, speed=speed, law=law)
+        return spread(g[name].sel(rail=rail).values, ~g["lifted"].values)
 
-    def smooth_value(self, name: str, speed: float, law=None, rail: str = RAIL) -> float:
-        s = self.smooth.sel(speed=speed)
-        s = s.sel(law=law) if law is not None else s.isel(law=0)
-        v = s[name].sel(rail=rail) if "rail" in s[name].dims else s[name]
-        return float(v)
+    def smooth_value(self, name: str, speed: float, law, rail: str = RAIL) -> float:
+        return float(self.smooth[name].sel(speed=speed, law=law, rail=rail))
 
 
 def study(
@@ -153,7 +146,7 @@ def study(
                 speeds,
                 laws,
                 irregularity=irregular.from_spectrum(
-                    trk, spec_of(c, s, band=band, scale=scale), offsets=offsets
+                    trk, irregularity_spec(c, s, band=band, scale=scale), offsets=offsets
                 ),
                 damping=damping,
             )
@@ -256,7 +249,7 @@ def tables(st: IrregularStudy, speeds=SPEEDS_KMH) -> tuple[str, str]:
         for c in classes:
             g = st.grid.sel(**{"class": c}, speed=v)
             u = spread(_max_unloading(g))  # valid after lift-off: every realisation
-            lifted = int((g["lifted"].any("law") | ~g["stable"].all("law")).sum())
+            lifted = int(g["lifted"].any("law").sum())
             row += [f"{fmt(u.mean)} [{fmt(u.low)}, {fmt(u.high)}]", f"{lifted} of {n_seeds}"]
         body2.append(row)
     return damage, md_table(head2, body2)
