@@ -233,3 +233,27 @@ def test_irregularity_from_the_command_line_changes_the_forces(tmp_path, capsys)
     with xr.open_dataset(tmp_path / "smooth.nc") as a, xr.open_dataset(tmp_path / "irr.nc") as b:
         d = np.abs(b["force_right"].values - a["force_right"].values)
         assert d.max() > 100.0  # N: the irregularity is felt
+
+
+def test_the_tank_car_layout_feels_the_irregularity_through_its_wheelbase(tmp_path, capsys):
+    """--layout tank-car averages the realisation over the four wheelsets: the forces equal
+    those of the python API with the layout's offsets, and differ from the unfiltered ones."""
+    from railslosh.damage.layout import axle_layout
+    from railslosh.excitation import irregular
+    from railslosh.simulation.response import simulate
+    from railslosh.simulation.setup import as_track
+
+    out = tmp_path / "irr.nc"
+    args = ["simulate", "--track", str(TRACK), "--speed-kmh", "40", "--layout", "tank-car"]
+    assert (
+        main([*args, "--irregularity", "erri:low", "--irregularity-seed", "3", "--out", str(out)])
+        == 0
+    )
+    capsys.readouterr()
+    track = as_track(TRACK, 0.5)
+    spec = {"spectrum": "erri", "level": "low", "seed": 3}
+    with xr.open_dataset(out) as got:
+        for offsets, same in ((axle_layout("tank-car").offsets, True), (None, False)):
+            irr = irregular.from_spectrum(track, spec, offsets=offsets)
+            want = simulate(irregular.attach(track, irr), speed_kmh=40)["force_right"].values
+            assert np.allclose(got["force_right"].values, want, rtol=1e-12, atol=0) == same
