@@ -160,6 +160,27 @@ CONFIG_CASES = [
         "sampling.second_order: only for method sobol",
     ),
     (_with("sampling.seed", -1), "sampling.seed: must be >= 0, got -1"),
+    (_with("sampling.until_ci", 0), "sampling.until_ci: must be > 0, got 0"),
+    (_with("sampling.until_ci", 1), "sampling.until_ci: must be < 1, got 1"),
+    (_with("sampling.until_ci", "2%"), "sampling.until_ci: needs a number, got '2%' (text)"),
+    (
+        lambda c: c["sampling"].update(until_ci=0.02, max_n=100),
+        "sampling.max_n = 100: must be a power of two >= sampling.n = 16",
+    ),
+    (
+        lambda c: c["sampling"].update(until_ci=0.02, max_n=8),
+        "sampling.max_n = 8: must be a power of two >= sampling.n = 16",
+    ),
+    (_with("sampling.max_n", 1.5), "sampling.max_n: needs an integer, got 1.5"),
+    (
+        _with("sampling.until_ci", 0.02),
+        "sampling.until_ci: needs sampling.max_n, the largest n to reach",
+    ),
+    (_with("sampling.max_n", 64), "sampling.max_n: only with sampling.until_ci"),
+    (
+        _with("sampling", {"method": "morris", "n": 8, "until_ci": 0.02, "max_n": 64}),
+        "sampling.until_ci: only for method sobol",
+    ),
     (_with("analysis.conf_level", 1.5), "analysis.conf_level: must be < 1, got 1.5"),
     (_with("analysis.num_resamples", 5), "analysis.num_resamples: must be >= 10, got 5"),
     (
@@ -261,7 +282,7 @@ def test_not_a_mapping():
 
 
 def test_good_configurations_resolve_with_the_defaults():
-    for name in ("tiny", "morris", "two-params"):
+    for name in ("tiny", "morris", "two-params", "until-ci"):
         cfg = validate_study(load_config(name), SCHEMA)
         assert cfg["model"]["segment_length"] == 10.0 and cfg["results_dir"] == "results"
         assert all("rail" in o and "transform" in o for o in cfg["outputs"])

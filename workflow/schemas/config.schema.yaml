@@ -87,6 +87,8 @@ properties:
       scramble: {type: boolean, default: true}
       seed: {type: integer, minimum: 0, maximum: 4294967295, default: 20261212}
       num_levels: {type: integer, minimum: 2, default: 4, description: morris grid levels}
+      until_ci: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "double n until the widest ST_conf of every output and track is below this (docs/workflow.md)"}
+      max_n: {type: integer, minimum: 2, description: "the largest n of until_ci (a power of two >= n)"}
   analysis:
     type: object
     additionalProperties: false

@@ -28,6 +28,7 @@ from pathlib import Path
 
 from railslosh.errors import UserError
 from railslosh.study.config_irregularity import check_irregularity
+from railslosh.study.config_sampling import check_sampling
 
 __all__ = [
     "MAX_DS",
@@ -337,17 +338,6 @@ def _check_parameter(name: str, spec: Mapping, registry: Mapping, where: str) ->
     _in_range(f"{where}.high", name, reg, v["high"])
 
 
-def _check_sampling(sampling: Mapping) -> None:
-    method, n = sampling["method"], int(sampling["n"])
-    if method == "sobol" and (n < 2 or n & (n - 1)):
-        _fail(f"sampling.n = {n}: the Sobol sequence needs a power of two (e.g. 256, 512, 1024)")
-    if method == "morris" and sampling.get("second_order"):
-        _fail(
-            "sampling.second_order: only for method sobol "
-            "(Morris screening has no second-order indices)"
-        )
-
-
 def _check_tracks(cfg: Mapping) -> None:
     names: dict[str, str] = {}
     for i, path in enumerate(cfg["tracks"]):
@@ -435,7 +425,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
             )
         _in_range(where, name, registry[name], value)
     check_irregularity(cfg, sampled, _fail)
-    _check_sampling(cfg["sampling"])
+    check_sampling(cfg["sampling"], _fail)
     _check_tracks(cfg)
     _check_geometry(cfg)
     _check_outputs(cfg)
