@@ -192,8 +192,18 @@ def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
 
 
 def write_report(
-    path, *, config: dict, tracks: dict, runs_paths, sobol_paths, figure_dir, field_paths=()
+    path,
+    *,
+    config: dict,
+    tracks: dict,
+    runs_paths,
+    sobol_paths,
+    figure_dir,
+    field_paths=(),
+    sections=(),
 ) -> None:
+    """``sections``: Markdown lines put before the tracks' sections (e.g. where the doubling
+    of sampling.until_ci stopped, :func:`railslosh.study.stopping.stopping_lines`)."""
     path = Path(path)
     rel = os.path.relpath(figure_dir, path.parent)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
@@ -222,6 +232,7 @@ def write_report(
         "`log_hot_spot_ratio_*` describe the typical multiplicative influence and are the ones "
         "to read first; the raw ratio's indices tell which parameters drive the extreme cases.",
         "",
+        *sections,
     ]
     for name in tracks:
         rp = next(p for p in runs_paths if Path(p).parent.name == name)

@@ -218,8 +218,12 @@ def _run(
     return res
 
 
-def gather(chunks: Sequence[xr.Dataset], n_runs: int | None = None) -> xr.Dataset:
-    """Concatenate chunks in run order; the runs must be 0..N-1 exactly once."""
+def gather(
+    chunks: Sequence[xr.Dataset], n_runs: int | None = None, *, prefix: bool = False
+) -> xr.Dataset:
+    """Concatenate chunks in run order; the runs must be 0..N-1 exactly once.  ``prefix``:
+    the chunks may hold more runs, the first ``n_runs`` are kept (a level of a design that
+    sampling.until_ci doubles: its last chunk also holds runs of the next level)."""
     out = xr.concat(
         list(chunks),
         dim="run",
@@ -231,6 +235,8 @@ def gather(chunks: Sequence[xr.Dataset], n_runs: int | None = None) -> xr.Datase
     order = np.argsort(out["run"].values, kind="stable")
     out = out.isel(run=order)
     runs = out["run"].values
+    if prefix and n_runs is not None and runs.size > n_runs:
+        out, runs = out.isel(run=slice(n_runs)), runs[:n_runs]
     if np.any(np.diff(runs) != 1) or runs[0] != 0 or (n_runs is not None and runs.size != n_runs):
         last = (n_runs or runs[-1] + 1) - 1
         raise StudyError(f"gathered chunks do not cover the runs 0..{last} exactly once")
