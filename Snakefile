@@ -17,6 +17,13 @@ include: "workflow/rules/analyse.smk"
 include: "workflow/rules/paper.smk"
 
 
+# sampling.until_ci: the levels n, 2n, ..., max_n of the design (docs/workflow.md)
+if UNTIL_CI:
+
+    include: "workflow/rules/levels.smk"
+    include: "workflow/rules/until_ci.smk"
+
+
 onstart:
     record_run()
     remove_stale_temporaries()
@@ -44,3 +51,4 @@ rule all:
     input:
         study_targets(),
         paper_targets(),
+        stopping_targets,

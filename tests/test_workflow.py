@@ -334,6 +334,10 @@ def test_building_the_dag_imports_nothing_heavy(tiny_study):
         ({"chunk_size": 0}, "chunk_size: must be >= 1"),
         ({"sampling": {"n": 24}}, "sampling.n = 24"),
         (
+            {"sampling": {"n": 16, "until_ci": 0.02, "max_n": 48}},
+            "sampling.max_n = 48: must be a power of two >= sampling.n = 16",
+        ),
+        (
             {
                 "parameters": {
                     "fill_level": {"distribution": "uniform", "low": 0.3, "high": 1.3},

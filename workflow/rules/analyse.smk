@@ -88,6 +88,7 @@ rule report:
             track=TRACKS,
             fig=FIGURES + FIELD_FIGURES,
         ),
+        levels=stopping_decisions,
     output:
         f"{REPORTS}/{NAME}.md",
     log:
@@ -102,5 +103,6 @@ rule report:
         study=NAME,
         tracks=TRACKS,
         track_options=STUDY["track_options"],
+        max_n=STUDY["sampling"].get("max_n"),
     script:
         "../scripts/report.py"

@@ -6,6 +6,7 @@ from pathlib import Path
 
 from railslosh.errors import UserError
 from railslosh.study import config as study_config
+from railslosh.study import config_sampling as study_sampling
 
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -47,7 +48,11 @@ LOGS = f"{RESULTS}/logs"
 REPORTS = STUDY["reports_dir"]
 TRACKS = study_config.track_names(STUDY)
 N_RUNS = study_config.n_runs(STUDY)
-N_CHUNKS = study_config.n_chunks(STUDY)
+# the design's levels n, 2n, ..., max_n (one, n, without sampling.until_ci) and its chunks
+UNTIL_CI = STUDY["sampling"].get("until_ci") is not None
+LEVELS = study_sampling.levels(STUDY)
+CHUNKS = study_sampling.chunk_ranges(STUDY)
+N_CHUNKS = len(CHUNKS)
 FIGURES = ["indices", "convergence", "scatter", "profiles", "validity"]
 # the maps and along-track figures of the field rule (docs/field.md)
 FIELD_FIGURES = ["map-damage", "map-dominant", "along-track"]
@@ -75,14 +80,14 @@ def design_key():
     sampling = dict(STUDY["sampling"])
     if sampling.get("method", "sobol") == "sobol":
         sampling.pop("n")
+    for key in study_sampling.STOPPING_KEYS:
+        sampling.pop(key, None)
     return {"parameters": STUDY["parameters"], "sampling": sampling}
 
 
 def chunk_runs(wildcards):
     """The run range [start, stop) of a chunk."""
-    size = int(STUDY["chunk_size"])
-    start = int(wildcards.chunk) * size
-    return [start, min(start + size, N_RUNS)]
+    return list(CHUNKS[int(wildcards.chunk)])
 
 
 def study_figure(fig, caption, category):
@@ -105,10 +110,13 @@ def study_targets():
         "field.nc",
         "segments.geojson",
     ]
-    per_track += [f"chunks/{c:04d}.nc" for c in range(N_CHUNKS)]
+    # with sampling.until_ci the chunks are those of the levels up to where it stopped
+    # (stopping_targets, workflow/rules/levels.smk)
+    chunks = [] if UNTIL_CI else range(N_CHUNKS)
+    per_track += [f"chunks/{c:04d}.nc" for c in chunks]
     return [
         f"{RESULTS}/samples.nc",
-        *[f"{RESULTS}/design/{c:04d}.nc" for c in range(N_CHUNKS)],
+        *[f"{RESULTS}/design/{c:04d}.nc" for c in chunks],
         *expand(f"{RESULTS}/{{track}}/{{name}}", track=TRACKS, name=per_track),
         *expand(
             f"{REPORTS}/{NAME}/{{track}}-{{fig}}.{{ext}}",
@@ -134,6 +142,16 @@ def remove_stale_temporaries():
     for path in stale:
         if _TEMPORARY.match(path.name):
             path.unlink(missing_ok=True)
+
+
+def stopping_decisions(wildcards):
+    """The decisions of the levels up to where sampling.until_ci stopped (none without)."""
+    return level_decisions() if UNTIL_CI else []
+
+
+def stopping_targets(wildcards):
+    """The files of the levels up to where sampling.until_ci stopped (none without)."""
+    return level_targets() if UNTIL_CI else []
 
 
 def paper_targets():

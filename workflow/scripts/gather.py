@@ -31,7 +31,7 @@ def main(snakemake):
                 bad.append(exc)
         if bad:
             raise unreadable_error(bad)
-        runs = gather(parts, snakemake.params.n_runs)
+        runs = gather(parts, snakemake.params.n_runs, prefix=snakemake.params.get("prefix", False))
         for flag in ("stable", "valid"):
             if flag in runs:
                 runs[flag] = runs[flag].astype(bool)

@@ -6,11 +6,13 @@ sobol.nc along the DAG) with the study's name, tracks and track options.
 By hand: python workflow/scripts/report.py [--configfile FILE]
 """
 
+import json
 from pathlib import Path
 
 from _helpers import Unreadable, job_name, mock_snakemake, provenance, read_netcdf, unreadable_error
 from railslosh.io.logs import job_log
 from railslosh.study.report import write_report
+from railslosh.study.stopping import stopping_lines
 
 ORDER = [
     "study",
@@ -38,6 +40,10 @@ def main(snakemake):
         )
         order = sorted(config, key=lambda k: ORDER.index(k) if k in ORDER else len(ORDER))
         config = {k: config[k] for k in order}
+        stopping = []  # sampling.until_ci: where the doubling of n stopped, and why
+        if inp.levels:
+            decisions = [json.loads(Path(f).read_text()) for f in inp.levels]
+            stopping = stopping_lines(decisions, p.max_n)
         write_report(
             snakemake.output[0],
             config=config,
@@ -46,6 +52,7 @@ def main(snakemake):
             sobol_paths=list(inp.sobol),
             field_paths=list(inp.field),
             figure_dir=Path(inp.figures[0]).parent,
+            sections=stopping,
         )
         log.info("wrote %s", snakemake.output[0])
 
