@@ -16,6 +16,7 @@ import pytest
 import xarray as xr
 from conftest import (
     CONFIGS,
+    ROOT,
     SNAKEFILE,
     TINY_TRACKS,
     copy_study,
@@ -168,3 +169,15 @@ def test_levels_and_chunks():
     assert levels(until) == [16, 32, 64]
     assert chunk_ranges(until)[-1] == (360, 384) and len(chunk_ranges(until)) == 10
     assert [level_chunks(until, n) for n in (16, 32, 64)] == [3, 5, 10]
+
+
+@pytest.mark.slow
+def test_the_until_ci_rules_are_lint_clean():
+    proc = subprocess.run(
+        [sys.executable, "-m", "snakemake", "--lint", "--configfile", str(UNTIL)],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=120,
+    )
+    assert proc.returncode == 0 and "Lints for" not in proc.stdout + proc.stderr, proc.stdout
