@@ -88,6 +88,7 @@ rule report:
             track=TRACKS,
             fig=FIGURES + FIELD_FIGURES,
         ),
+        levels=stopping_decisions,
     output:
         report=f"{REPORTS}/{NAME}.md",
         scenarios=SCENARIO_FIGURES,
@@ -106,5 +107,6 @@ rule report:
         irregularity=TRACK_IRREGULARITY,
         scenarios=SCENARIO_PAIRS,
         track_options=STUDY["track_options"],
+        max_n=STUDY["sampling"].get("max_n"),
     script:
         "../scripts/report.py"

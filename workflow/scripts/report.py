@@ -6,12 +6,14 @@ sobol.nc along the DAG) with the study's name, tracks and track options.
 By hand: python workflow/scripts/report.py [--configfile FILE]
 """
 
+import json
 from pathlib import Path
 
 from _helpers import Unreadable, job_name, mock_snakemake, provenance, read_netcdf, unreadable_error
 from railslosh.io.logs import job_log
 from railslosh.study.report import write_report
 from railslosh.study.scenarios import plot_side_by_side
+from railslosh.study.stopping import stopping_lines
 
 ORDER = [
     "study",
@@ -47,6 +49,10 @@ def main(snakemake):
             for name in {n for pair in pairs for n in pair}:
                 indices[name] = read_netcdf(sobol_path(inp.sobol, name))
             plot_side_by_side(pairs, indices, figure)
+        stopping = []  # sampling.until_ci: where the doubling of n stopped, and why
+        if inp.levels:
+            decisions = [json.loads(Path(f).read_text()) for f in inp.levels]
+            stopping = stopping_lines(decisions, p.max_n)
         write_report(
             snakemake.output.report,
             config=config,
@@ -58,6 +64,7 @@ def main(snakemake):
             scenarios=pairs,
             scenario_labels=labels,
             scenario_figure=figure,
+            sections=stopping,
         )
         log.info("wrote %s", snakemake.output.report)
 

@@ -236,7 +236,10 @@ def write_report(
     scenarios=(),
     scenario_labels=None,
     scenario_figure=None,
+    sections=(),
 ) -> None:
+    """``sections``: Markdown lines put before the tracks' sections (e.g. where the doubling
+    of sampling.until_ci stopped, :func:`railslosh.study.stopping.stopping_lines`)."""
     path = Path(path)
     rel = os.path.relpath(figure_dir, path.parent)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
@@ -265,6 +268,7 @@ def write_report(
         "`log_hot_spot_ratio_*` describe the typical multiplicative influence and are the ones "
         "to read first; the raw ratio's indices tell which parameters drive the extreme cases.",
         "",
+        *sections,
     ]
     figure = os.path.relpath(scenario_figure, path.parent) if scenario_figure else None
     md += scenarios_section(list(scenarios), sobol_paths, scenario_labels or {}, figure)
