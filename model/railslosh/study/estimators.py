@@ -243,6 +243,16 @@ def _z(conf_level: float) -> float:
     return float(norm.ppf(0.5 + conf_level / 2))
 
 
+def _refine_variance(var, e1, A, B, r) -> None:
+    """In place: SALib's two-pass ``np.var`` of the resampled A and B where the one-pass
+    variance ``var`` (about the shift c; ``e1`` the resample mean minus c) has lost digits
+    to cancellation: ``e1^2 > var`` (a resample far from c relative to its own spread,
+    e.g. of a design prefix with few base samples).  Elsewhere it is exact to a few eps."""
+    for k, col in np.argwhere(e1 * e1 > var):
+        rows = r[:, k]
+        var[k, col] = np.var(np.concatenate((A[rows, col], B[rows, col])))
+
+
 def _resample_values(y, d, calc_second_order, r, max_elements):
     """Bootstrap replicates S1_k, ST_k (R, m, d) of standardised columns y (SALib's guards)."""
     A, B, AB = split(y, d, calc_second_order)
@@ -273,6 +283,7 @@ def _resample_values(y, d, calc_second_order, r, max_elements):
         numT = M[:, d * m : 2 * d * m].reshape(-1, d, m).transpose(0, 2, 1)
         e1 = 0.5 * M[:, 2 * d * m : 2 * d * m + m]
         var = 0.5 * M[:, 2 * d * m + m :] - e1 * e1
+        _refine_variance(var, e1, A, B, r[:, k0:k1])
         ok = (var > EPS)[:, :, None]
         den = np.where(ok, var[:, :, None], 1.0)
         S1[k0:k1] = np.where(ok, num1 / den, 0.0)

@@ -79,6 +79,46 @@ def indices(
     return {k: np.asarray(v) for k, v in res.items() if k in keep}
 
 
+def bootstrap_index(n_base: int, num_resamples: int, seed: int) -> np.ndarray:
+    """The (N, R) resample rows SALib draws in :func:`indices`: it is given
+    ``np.random.default_rng(seed)`` and draws ``rng.integers(N, size=(N, R))`` (seeded for
+    every seed, 0 included)."""
+    return np.random.default_rng(int(seed)).integers(n_base, size=(n_base, num_resamples))
+
+
+def indices_of_columns(
+    prob: dict, Y: np.ndarray, *, num_resamples: int, conf_level: float = 0.95, seed: int = 0
+) -> dict[str, np.ndarray]:
+    """:func:`indices` (first-order design) of every column of Y (runs, outputs) at once:
+    S1, ST, S1_conf, ST_conf, each (outputs, d).
+
+    The estimators of :mod:`railslosh.study.estimators` (SALib's formulas, all columns and
+    resamples in a few matrix products) on the resample rows of :func:`bootstrap_index`;
+    a column that is constant up to rounding (which SALib would divide by a zero or
+    rounding-level standard deviation) goes through :func:`indices` itself."""
+    from railslosh.study import estimators as est
+
+    d = prob["num_vars"]
+    Y = np.asarray(Y, dtype=float)
+    N = est.n_base(Y.shape[0], d)
+    S1, ST = est.sobol_first_total(Y, d)
+    r = bootstrap_index(N, num_resamples, seed)
+    c1, cT = est.sobol_bootstrap(Y, d, conf_level=conf_level, index=r)
+    out = {"S1": S1, "ST": ST, "S1_conf": c1, "ST_conf": cT}
+    for i in np.flatnonzero(est.zero_variance(Y)):
+        res = indices(
+            prob,
+            Y[:, i],
+            second_order=False,
+            num_resamples=num_resamples,
+            conf_level=conf_level,
+            seed=seed,
+        )
+        for k in out:
+            out[k][i] = res[k]
+    return out
+
+
 def convergence_prefixes(n_base: int) -> list[int]:
     """Base-sample counts N/8, N/4, N/2, N (at least 2 each)."""
     return sorted({max(2, n_base // d) for d in (8, 4, 2, 1)})
@@ -104,22 +144,32 @@ def analyse(prob, X, ys: dict, names, n_base: int, second_order: bool, analysis:
     conv = {
         k: np.full((n_out, len(prefixes), d), np.nan) for k in ("S1", "ST", "S1_conf", "ST_conf")
     }
-    for i, name in enumerate(names):
-        y = ys[name]
-        res = indices(prob, y, second_order=second_order, **kw)
-        for k in S:
-            S[k][i] = res[k]
-        if second_order:
-            for k in S2:
-                S2[k][i] = res[k]
+    if second_order or prob.get("groups"):  # SALib per output (S2; groups)
+        for i, name in enumerate(names):
+            y = ys[name]
+            res = indices(prob, y, second_order=second_order, **kw)
+            for k in S:
+                S[k][i] = res[k]
+            if second_order:
+                for k in S2:
+                    S2[k][i] = res[k]
+            for j, nb in enumerate(prefixes):
+                rj = (
+                    res
+                    if nb == n_base
+                    else indices(prob, y[: nb * per_base], second_order=second_order, **kw_prefix)
+                )
+                for k in conv:
+                    conv[k][i, j] = rj[k]
+    else:  # every output and resample at once: the same numbers as the loop above
+        Y = np.column_stack([np.asarray(ys[name], dtype=float) for name in names])
         for j, nb in enumerate(prefixes):
-            rj = (
-                res
-                if nb == n_base
-                else indices(prob, y[: nb * per_base], second_order=second_order, **kw_prefix)
-            )
+            rj = indices_of_columns(prob, Y[: nb * per_base], **(kw if nb == n_base else kw_prefix))
             for k in conv:
-                conv[k][i, j] = rj[k]
+                conv[k][:, j] = rj[k]
+            if nb == n_base:
+                for k in S:
+                    S[k][:] = rj[k]
     data, coords = {}, {}
     for k, v in S.items():
         data[k] = (("output", "parameter"), v, {"long_name": INDEX_NAMES[k], "units": "1"})
