@@ -18,7 +18,7 @@ from _helpers import (
 )
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.core import gather
+from railslosh.study.runner import gather  # not .core: no scipy.stats to import
 
 
 def main(snakemake):
@@ -54,6 +54,7 @@ def main(snakemake):
             snakemake.output[0],
             config=provenance(parts[0], sampling=snakemake.params.sampling),
             single_precision=("damage_profile",),
+            uncompressed=("damage_profile",),  # zlib: 5 s per 30 000 runs for a third
             history=history(snakemake),
         )
 

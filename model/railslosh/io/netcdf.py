@@ -14,6 +14,7 @@ import xarray as xr
 from railslosh.io.atomic import atomic_path
 
 CONVENTIONS = "CF-1.10"
+RAW_CHUNK_ROWS = 1024  # rows (runs) per HDF5 chunk of an uncompressed variable
 
 
 def package_version() -> str:
@@ -96,13 +97,17 @@ def write_netcdf(
     config: dict | None = None,
     compress: bool = True,
     single_precision=(),
+    uncompressed=(),
     history: str | None = None,
 ) -> Path:
     """Write ``ds`` to ``path`` atomically (temporary file in the same folder, then rename),
     with CF-style global attributes and zlib compression.  Variables named in
     ``single_precision`` are stored as float32 (bulky per-segment data; said in their
-    ``comment``).  ``history`` names what made the file (e.g. a workflow rule); default: the
-    command line."""
+    ``comment``).  Variables named in ``uncompressed`` are stored without compression, in HDF5
+    chunks of :data:`RAW_CHUNK_ROWS` along their first dimension: bulky float32 data (damage
+    profiles) that zlib shrinks by a third at some 30 MB/s, while they are written and read
+    at disk speed without it, and a few rows are read without decompressing large chunks.
+    ``history`` names what made the file (e.g. a workflow rule); default: the command line."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     ds = ds.copy()
@@ -121,7 +126,11 @@ def write_netcdf(
     encoding = {}
     for name in ds.data_vars:
         enc = {}
-        if compress and ds[name].dtype.kind in "fiu" and ds[name].ndim > 0:
+        if name in uncompressed and ds[name].ndim > 0:
+            first, *rest = ds[name].shape
+            chunks = tuple(max(1, n) for n in (min(RAW_CHUNK_ROWS, first), *rest))
+            enc.update(zlib=False, shuffle=False, chunksizes=chunks)
+        elif compress and ds[name].dtype.kind in "fiu" and ds[name].ndim > 0:
             enc.update(zlib=True, complevel=1)
         if name in single_precision and ds[name].dtype.kind == "f":
             enc["dtype"] = "f4"

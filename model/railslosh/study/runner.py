@@ -220,8 +220,11 @@ def _run(
 
 def gather(chunks: Sequence[xr.Dataset], n_runs: int | None = None) -> xr.Dataset:
     """Concatenate chunks in run order; the runs must be 0..N-1 exactly once."""
+    chunks = list(chunks)
+    first = [int(c["run"].values[0]) if c.sizes["run"] else 0 for c in chunks]
+    chunks = [chunks[i] for i in np.argsort(first, kind="stable")]  # whole chunks first
     out = xr.concat(
-        list(chunks),
+        chunks,
         dim="run",
         data_vars="minimal",
         coords="minimal",
@@ -229,7 +232,8 @@ def gather(chunks: Sequence[xr.Dataset], n_runs: int | None = None) -> xr.Datase
         combine_attrs="override",
     )
     order = np.argsort(out["run"].values, kind="stable")
-    out = out.isel(run=order)
+    if np.any(order != np.arange(order.size)):  # runs out of order within a chunk
+        out = out.isel(run=order)
     runs = out["run"].values
     if np.any(np.diff(runs) != 1) or runs[0] != 0 or (n_runs is not None and runs.size != n_runs):
         last = (n_runs or runs[-1] + 1) - 1
