@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 from railslosh.io.atomic import atomic_path
@@ -26,7 +27,21 @@ def save_figure(fig, path, *, vector: str | None = "svg", dpi: int = 130) -> lis
     if vector and path.suffix.lstrip(".") != vector:
         targets.append(path.with_suffix("." + vector))
     import matplotlib
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
 
+    tight = "tight"
+    if isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine):
+        # lay the figure out once, at the dpi of the PNG, for every file: constrained layout
+        # fits everything inside the figure, so it needs no 'tight' bounding box either, and
+        # without a layout engine savefig draws once (not a layout and draw more per file)
+        fig.set_dpi(dpi)
+        fig.get_layout_engine().execute(fig)
+        with warnings.catch_warnings():  # a colorbar keeps a placeholder engine
+            warnings.simplefilter("ignore")
+            fig.set_layout_engine(None)
+        if fig.get_layout_engine() is not None:
+            fig.set_layout_engine("none")
+        tight = None
     for target in targets:
         # byte-identical files from run to run (some are committed): no date, fixed SVG ids
         meta = {"Software": "railslosh"} if target.suffix == ".png" else None
@@ -36,6 +51,6 @@ def save_figure(fig, path, *, vector: str | None = "svg", dpi: int = 130) -> lis
             atomic_path(target) as tmp,
             matplotlib.rc_context({"svg.hashsalt": f"railslosh-{target.stem}"}),
         ):
-            fig.savefig(tmp, dpi=dpi, bbox_inches="tight", metadata=meta)
+            fig.savefig(tmp, dpi=dpi, bbox_inches=tight, metadata=meta)
     plt.close(fig)
     return targets
