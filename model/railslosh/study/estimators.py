@@ -31,9 +31,8 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-from scipy.stats import norm
 
-from railslosh.study.core import StudyError
+from railslosh.study.problem import StudyError
 
 EPS = np.finfo(float).eps
 MAX_ELEMENTS = 1 << 22  # float64 elements per work block (32 MB)
@@ -240,7 +239,9 @@ def _counts(r: np.ndarray, k0: int, k1: int) -> np.ndarray:
 def _z(conf_level: float) -> float:
     if not 0 < conf_level < 1:
         raise StudyError(f"conf_level must lie in (0, 1), got {conf_level}")
-    return float(norm.ppf(0.5 + conf_level / 2))
+    from scipy.special import ndtri  # = scipy.stats.norm.ppf, without importing scipy.stats
+
+    return float(ndtri(0.5 + conf_level / 2))
 
 
 def _refine_variance(var, e1, A, B, r) -> None:

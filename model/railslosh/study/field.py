@@ -21,7 +21,7 @@ import numpy as np
 import xarray as xr
 
 from railslosh.study import estimators as est
-from railslosh.study.core import StudyError
+from railslosh.study.problem import StudyError
 from railslosh.track.planview import as_plan, at_stations, is_lonlat
 
 RAILS = ("right", "left")

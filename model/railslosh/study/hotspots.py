@@ -29,7 +29,6 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from railslosh.study.core import StudyError
 from railslosh.study.estimators import ROW_ELEMENTS, rows_of
 from railslosh.study.field import (
     RAILS,
@@ -39,6 +38,7 @@ from railslosh.study.field import (
     raw_profile,
     segment_coords,
 )
+from railslosh.study.problem import StudyError
 
 QUANTILES = (0.05, 0.5, 0.95)
 

@@ -26,8 +26,8 @@ import xarray as xr
 
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.figures import pyplot, save_figure
-from railslosh.study.core import StudyError
 from railslosh.study.hotspots import quantile_name
+from railslosh.study.problem import StudyError
 from railslosh.track.geometry import CURVE_THRESHOLD
 from railslosh.track.planview import as_plan, is_lonlat
 
