@@ -31,9 +31,9 @@ def save_figure(fig, path, *, vector: str | None = "svg", dpi: int = 130) -> lis
 
     tight = "tight"
     if isinstance(fig.get_layout_engine(), ConstrainedLayoutEngine):
-        # lay the figure out once, at the dpi of the PNG, for every file: constrained layout
-        # fits everything inside the figure, so it needs no 'tight' bounding box either, and
-        # without a layout engine savefig draws once (not a layout and draw more per file)
+        # lay the figure out and find its tight bounding box once, at the dpi of the PNG, for
+        # every file: without a layout engine and with the box given, savefig draws once (not
+        # a layout, a draw and a bounding box more per file)
         fig.set_dpi(dpi)
         fig.get_layout_engine().execute(fig)
         with warnings.catch_warnings():  # a colorbar keeps a placeholder engine
@@ -41,7 +41,8 @@ def save_figure(fig, path, *, vector: str | None = "svg", dpi: int = 130) -> lis
             fig.set_layout_engine(None)
         if fig.get_layout_engine() is not None:
             fig.set_layout_engine("none")
-        tight = None
+        box = fig.get_tightbbox(fig._get_renderer())  # (the layout has placed every artist)
+        tight = box.padded(matplotlib.rcParams["savefig.pad_inches"])
     for target in targets:
         # byte-identical files from run to run (some are committed): no date, fixed SVG ids
         meta = {"Software": "railslosh"} if target.suffix == ".png" else None
