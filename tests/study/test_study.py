@@ -263,3 +263,35 @@ def test_liquid_model_as_a_categorical_factor():
         float(ind["ST"].sel(output="hot_spot_ratio_right", parameter="sloshing_model_factor"))
         > 0.001
     )
+
+
+def test_uncompressed_float32_profiles_round_trip(tmp_path):
+    """runs.nc's damage profiles: float32, no zlib, HDF5 chunks of whole runs; the rest zlib."""
+    import netCDF4
+    from railslosh.io.netcdf import RAW_CHUNK_ROWS, write_netcdf
+
+    rng = np.random.default_rng(0)
+    n = RAW_CHUNK_ROWS + 100
+    ds = xr.Dataset(
+        {
+            "damage_profile": (("run", "rail", "segment"), rng.lognormal(size=(n, 2, 7))),
+            "damage_index": (("run", "rail"), rng.random((n, 2))),
+        },
+        coords={"run": np.arange(n), "rail": ["right", "left"]},
+    )
+    path = write_netcdf(
+        ds,
+        tmp_path / "runs.nc",
+        single_precision=("damage_profile",),
+        uncompressed=("damage_profile",),
+    )
+    with netCDF4.Dataset(path) as nc:
+        prof = nc["damage_profile"]
+        assert prof.dtype == np.float32 and not prof.filters()["zlib"]
+        assert prof.chunking() == [RAW_CHUNK_ROWS, 2, 7]
+        assert nc["damage_index"].filters()["zlib"]
+    with xr.open_dataset(path) as back:
+        np.testing.assert_array_equal(
+            back["damage_profile"].values, ds["damage_profile"].values.astype(np.float32)
+        )
+        np.testing.assert_array_equal(back["damage_index"].values, ds["damage_index"].values)
