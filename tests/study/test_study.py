@@ -265,30 +265,32 @@ def test_liquid_model_as_a_categorical_factor():
     )
 
 
-def test_uncompressed_float32_profiles_round_trip(tmp_path):
-    """runs.nc's damage profiles: float32, no zlib, HDF5 chunks of whole runs; the rest zlib."""
+@pytest.mark.parametrize("compressible", [False, True])
+def test_bulky_float32_profiles_round_trip(tmp_path, compressible):
+    """runs.nc's damage profiles: float32 in HDF5 chunks of whole runs, zlib only where it
+    halves them (random profiles: raw; smooth ones: zlib); the rest always zlib."""
     import netCDF4
-    from railslosh.io.netcdf import RAW_CHUNK_ROWS, write_netcdf
+    from railslosh.io.netcdf import BULKY_CHUNK_ROWS, write_netcdf
 
     rng = np.random.default_rng(0)
-    n = RAW_CHUNK_ROWS + 100
+    n = BULKY_CHUNK_ROWS + 100
+    prof = rng.lognormal(size=(n, 2, 7))
+    if compressible:
+        prof = np.round(prof, 1)
     ds = xr.Dataset(
         {
-            "damage_profile": (("run", "rail", "segment"), rng.lognormal(size=(n, 2, 7))),
+            "damage_profile": (("run", "rail", "segment"), prof),
             "damage_index": (("run", "rail"), rng.random((n, 2))),
         },
         coords={"run": np.arange(n), "rail": ["right", "left"]},
     )
     path = write_netcdf(
-        ds,
-        tmp_path / "runs.nc",
-        single_precision=("damage_profile",),
-        uncompressed=("damage_profile",),
+        ds, tmp_path / "runs.nc", single_precision=("damage_profile",), bulky=("damage_profile",)
     )
     with netCDF4.Dataset(path) as nc:
-        prof = nc["damage_profile"]
-        assert prof.dtype == np.float32 and not prof.filters()["zlib"]
-        assert prof.chunking() == [RAW_CHUNK_ROWS, 2, 7]
+        var = nc["damage_profile"]
+        assert var.dtype == np.float32 and var.filters()["zlib"] == compressible
+        assert var.chunking() == [BULKY_CHUNK_ROWS, 2, 7]
         assert nc["damage_index"].filters()["zlib"]
     with xr.open_dataset(path) as back:
         np.testing.assert_array_equal(

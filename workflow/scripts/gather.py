@@ -54,7 +54,7 @@ def main(snakemake):
             snakemake.output[0],
             config=provenance(parts[0], sampling=snakemake.params.sampling),
             single_precision=("damage_profile",),
-            uncompressed=("damage_profile",),  # zlib: 5 s per 30 000 runs for a third
+            bulky=("damage_profile",),  # zlib only where it pays (5 s per 30 000 runs for a third)
             history=history(snakemake),
         )
 

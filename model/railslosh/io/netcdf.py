@@ -14,7 +14,8 @@ import xarray as xr
 from railslosh.io.atomic import atomic_path
 
 CONVENTIONS = "CF-1.10"
-RAW_CHUNK_ROWS = 1024  # rows (runs) per HDF5 chunk of an uncompressed variable
+BULKY_CHUNK_ROWS = 1024  # rows (runs) per HDF5 chunk of a bulky variable
+BULKY_MIN_RATIO = 2.0  # zlib for a bulky variable only if it shrinks a probe this much
 
 
 def package_version() -> str:
@@ -89,6 +90,18 @@ def _clean_attrs(attrs: dict) -> dict:
     return out
 
 
+def worth_compressing(values: np.ndarray, dtype=None) -> bool:
+    """True if zlib (level 1, after HDF5's byte shuffle) shrinks the first
+    :data:`BULKY_CHUNK_ROWS` rows of ``values`` (as ``dtype``) by :data:`BULKY_MIN_RATIO`."""
+    import zlib
+
+    block = np.ascontiguousarray(values[:BULKY_CHUNK_ROWS], dtype=dtype)
+    if block.size == 0:
+        return True
+    shuffled = block.reshape(-1).view(np.uint8).reshape(-1, block.itemsize).T.tobytes()
+    return len(zlib.compress(shuffled, 1)) * BULKY_MIN_RATIO < len(shuffled)
+
+
 def write_netcdf(
     ds: xr.Dataset,
     path,
@@ -97,16 +110,17 @@ def write_netcdf(
     config: dict | None = None,
     compress: bool = True,
     single_precision=(),
-    uncompressed=(),
+    bulky=(),
     history: str | None = None,
 ) -> Path:
     """Write ``ds`` to ``path`` atomically (temporary file in the same folder, then rename),
     with CF-style global attributes and zlib compression.  Variables named in
     ``single_precision`` are stored as float32 (bulky per-segment data; said in their
-    ``comment``).  Variables named in ``uncompressed`` are stored without compression, in HDF5
-    chunks of :data:`RAW_CHUNK_ROWS` along their first dimension: bulky float32 data (damage
-    profiles) that zlib shrinks by a third at some 30 MB/s, while they are written and read
-    at disk speed without it, and a few rows are read without decompressing large chunks.
+    ``comment``).  Variables named in ``bulky`` (damage profiles) are stored in HDF5 chunks of
+    :data:`BULKY_CHUNK_ROWS` along their first dimension (a few rows are read without
+    decompressing much), zlib-compressed only where zlib shrinks a probe of them by
+    :data:`BULKY_MIN_RATIO` (:func:`worth_compressing`): zlib runs at ~30 MB/s on the float32
+    profiles it shrinks by only a third, while raw data is written and read at disk speed.
     ``history`` names what made the file (e.g. a workflow rule); default: the command line."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -126,10 +140,14 @@ def write_netcdf(
     encoding = {}
     for name in ds.data_vars:
         enc = {}
-        if name in uncompressed and ds[name].ndim > 0:
+        if name in bulky and ds[name].ndim > 0:
             first, *rest = ds[name].shape
-            chunks = tuple(max(1, n) for n in (min(RAW_CHUNK_ROWS, first), *rest))
-            enc.update(zlib=False, shuffle=False, chunksizes=chunks)
+            chunks = tuple(max(1, n) for n in (min(BULKY_CHUNK_ROWS, first), *rest))
+            dtype = "f4" if name in single_precision and ds[name].dtype.kind == "f" else None
+            pays = compress and worth_compressing(ds[name].values, dtype)
+            enc.update(zlib=pays, shuffle=pays, chunksizes=chunks)
+            if pays:
+                enc["complevel"] = 1
         elif compress and ds[name].dtype.kind in "fiu" and ds[name].ndim > 0:
             enc.update(zlib=True, complevel=1)
         if name in single_precision and ds[name].dtype.kind == "f":
