@@ -231,8 +231,11 @@ def gather(
     """Concatenate chunks in run order; the runs must be 0..N-1 exactly once.  ``prefix``:
     the chunks may hold more runs, the first ``n_runs`` are kept (a level of a design that
     sampling.until_ci doubles: its last chunk also holds runs of the next level)."""
+    chunks = list(chunks)
+    first = [int(c["run"].values[0]) if c.sizes["run"] else 0 for c in chunks]
+    chunks = [chunks[i] for i in np.argsort(first, kind="stable")]  # whole chunks first
     out = xr.concat(
-        list(chunks),
+        chunks,
         dim="run",
         data_vars="minimal",
         coords="minimal",
@@ -240,7 +243,8 @@ def gather(
         combine_attrs="override",
     )
     order = np.argsort(out["run"].values, kind="stable")
-    out = out.isel(run=order)
+    if np.any(order != np.arange(order.size)):  # runs out of order within a chunk
+        out = out.isel(run=order)
     runs = out["run"].values
     if prefix and n_runs is not None and runs.size > n_runs:
         out, runs = out.isel(run=slice(n_runs)), runs[:n_runs]
