@@ -98,6 +98,7 @@ def main(snakemake):
             title=f"Runs {start}..{stop - 1} on track {track.name} (railslosh)",
             config=config,
             single_precision=("damage_profile",),
+            bulky=("damage_profile",),  # zlib only where it pays (as in gather)
             history=history(snakemake),
         )
 
