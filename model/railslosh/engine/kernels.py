@@ -16,15 +16,14 @@ The power is the engine's branch-free exp(n log x) (see :mod:`railslosh.engine.s
 that LLVM vectorises it; ``_fma`` is llvm.fma (vfmadd), used in the polynomials and for
 the error-free products.
 
-The loops ask LLVM for 512-bit vectors (function attribute ``prefer-vector-width``,
-set by :func:`_prefer_wide_vectors`): for AVX-512 CPUs LLVM's default is 256 bits, and
-zmm registers make the kernel ~1.4x faster here; elsewhere the attribute is harmless.
-Neither numba nor llvmlite has a public way to set a string function attribute, so the
-request extends llvmlite's attribute set; if that fails it warns once (never silently),
-and :func:`vector_width` reports from the generated assembly what the kernel really uses
-(tests/engine and the benchmark check it).
-Builtin ``min``/``max`` are avoided in the loops (they are calls, which block
-vectorisation), and ``error_model="numpy"`` removes the division-by-zero checks.
+The loops ask LLVM for 512-bit vectors (function attribute ``prefer-vector-width``, set by
+:func:`_prefer_wide_vectors`; LLVM's default for AVX-512 CPUs is 256 bits, zmm registers make the
+kernel ~1.4x faster here, elsewhere the attribute is harmless).  Neither numba nor llvmlite can
+set a string function attribute publicly, so the request extends llvmlite's attribute set; if
+that fails it warns once, and :func:`vector_width` reports from the generated assembly what the
+kernel really uses (tests/engine and the benchmark check it).  Builtin ``min``/``max`` are
+avoided in the loops (calls block vectorisation); ``error_model="numpy"`` removes the
+division-by-zero checks.  :mod:`railslosh.engine.kernels_local` builds on these kernels.
 """
 
 from __future__ import annotations
@@ -425,40 +424,48 @@ def stream_blocks_u(buf, t_ns, t_m, t_nsig, sig, bos, bins):
 
 
 def supports(co) -> bool:
-    """True if the compiled kernels cover these coefficients (2 or 4 states, 1-3 inputs, 2-6 signals)."""
-    m, nsig, _ = co["gains"].shape
+    m, nsig, _ = co["gains"].shape  # 2 or 4 states, 1-3 inputs, 2-6 signals
     return co["y0"].shape[0] in STATE_DIMS and 1 <= m <= MAX_INPUTS and nsig in SIGNALS
 
 
-def stream(co, signals, bin_of_step, n_bins):
-    """Bins of max(F, 0)^n (unscaled), fmax, fmin on coefficients ``co`` of
-    :func:`railslosh.engine.stream.stream_coefficients` and track signals (n_signals, K)."""
+def to_blocks(cols, n):
+    """(nblk, len(cols) B): run i's column r in row r, lane i % B of block i // B (padded)."""
+    nblk = -(-n // B)
+    pad = [np.r_[c, np.full(nblk * B - n, c[-1])] for c in cols]
+    return np.stack(pad).reshape(len(cols), nblk, B).transpose(1, 0, 2).reshape(nblk, -1)
+
+
+def pack(co, signals, n_bins):
+    """Block buffers of ``co``, signals (n_signals, K), (ns, m, nsig), zero bins (nblk B, 2, n_bins)."""
     ns, n = co["y0"].shape
     if not supports(co):
         raise ValueError(f"no compiled kernel for {ns} states and gains {co['gains'].shape[:2]}")
     m, nsig, _ = co["gains"].shape
     sig = np.ascontiguousarray(signals, dtype=np.float64)
     g = np.reshape(co["gains"], (m * nsig, n))
-    rows = n_rows(ns, m, nsig)
-    nblk = -(-n // B)
     cols = [g[0], g[1], co["half"], co["W"], co["Dt"][0], co["n"], co["n"], co["ah"],
             co["ah"], co["al"], co["al"], np.full(n, -np.inf), np.full(n, np.inf)]
     cols += [np.zeros(n)] * (R_C - len(cols))  # FR, FL, ACCR, ACCL
     cols += [co["P"][i, j] for i, j in _p_entries(ns)]
     cols += [co["h"][i, 0] for i in range(ns)] + [co["y0"][i] for i in range(ns)]
     cols += [co["Dt"][j] for j in range(1, m)] + [co["h"][i, j] for j in range(1, m) for i in range(ns)] + list(g[2:])
-    assert len(cols) == rows and sig.shape[0] == nsig
-    buf = np.empty((nblk, rows, B))
-    full = n // B
-    for r, col in enumerate(cols):
-        buf[:full, r, :] = col[: full * B].reshape(full, B)
-        if full < nblk:  # the last block is padded with the last run
-            buf[full, r, : n - full * B] = col[full * B:]
-            buf[full, r, n - full * B:] = col[-1]
-    buf = buf.reshape(nblk, rows * B)
-    bins = np.zeros((nblk * B, 2, n_bins))
+    assert len(cols) == n_rows(ns, m, nsig) and sig.shape[0] == nsig
+    bins = np.zeros((-(-n // B) * B, 2, n_bins))
     bins.reshape(-1)[:: _PAGE // 8] = 0.0  # fault the (lazily zeroed) pages in here, in one thread:
-    # page faults inside the parallel kernel cost ~20 ms for 4096 runs, here ~1 ms
+    return to_blocks(cols, n), sig, (ns, m, nsig), bins  # (in the parallel kernel: ~20x slower)
+
+
+def extremes(co, buf):
+    """(fmax, fmin) (N, 2) of both rails from the block buffers after a kernel."""
+    n, out = co["y0"].shape[1], buf.reshape(buf.shape[0], -1, B)
+    mx, mn, W = out[:, R_MX, :].reshape(-1)[:n], out[:, R_MN, :].reshape(-1)[:n], co["W"]
+    return np.stack([mx, W - mn], axis=1), np.stack([mn, W - mx], axis=1)
+
+
+def stream(co, signals, bin_of_step, n_bins):
+    """Bins of max(F, 0)^n (unscaled; a power per station), fmax, fmin on coefficients ``co``
+    of :func:`railslosh.engine.stream.stream_coefficients` and track signals (n_signals, K)."""
+    buf, sig, (ns, m, nsig), bins = pack(co, signals, n_bins)
     old = numba.set_parallel_chunksize(1)  # dynamic scheduling, one block at a time: a core
     try:  # slowed by a neighbour (shared machine) does not hold up the other
         if m == 1 and nsig == 2:
@@ -468,11 +475,7 @@ def stream(co, signals, bin_of_step, n_bins):
             stream_blocks_u(buf, *tags, sig, bin_of_step, bins)
     finally:
         numba.set_parallel_chunksize(old)
-    out = buf.reshape(nblk, rows, B)
-    mx = out[:, R_MX, :].reshape(-1)[:n]
-    mn = out[:, R_MN, :].reshape(-1)[:n]
-    W = co["W"]
-    return bins[:n], np.stack([mx, W - mn], axis=1), np.stack([mn, W - mx], axis=1)
+    return bins[: co["y0"].shape[1]], *extremes(co, buf)
 
 
 def vector_width() -> int:
@@ -492,7 +495,6 @@ def vector_width() -> int:
 
 
 def cpu_has_avx512() -> bool:
-    """True if LLVM's host CPU features include AVX-512F."""
-    import llvmlite.binding as llvm
+    import llvmlite.binding as llvm  # LLVM's host CPU features include AVX-512F
 
     return "+avx512f" in llvm.get_host_cpu_features().flatten()
