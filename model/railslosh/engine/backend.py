@@ -7,6 +7,7 @@ import os
 BACKENDS = ("auto", "numba", "numpy")
 
 _KERNELS = None
+_LOCAL = None
 
 
 def kernels():
@@ -17,6 +18,16 @@ def kernels():
 
         _KERNELS = _k
     return _KERNELS
+
+
+def kernels_local():
+    """The compiled kernels with the damage power by periods (lazily, as :func:`kernels`)."""
+    global _LOCAL
+    if _LOCAL is None:
+        from railslosh.engine import kernels_local as _k
+
+        _LOCAL = _k
+    return _LOCAL
 
 
 def numba_available() -> bool:

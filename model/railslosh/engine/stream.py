@@ -46,6 +46,13 @@ The streaming formulation (both backends)
 
 The power x^n (x >= 0, non-integer n per run) is :mod:`railslosh.engine.power`.  A run whose
 forces become non-finite (an unstable system) gets NaN bins and extremes.
+
+5. The compiled path (``power="local"``, the default) sums the powers by periods of up to 16
+   stations: one real power per period and rail and a polynomial in F / F0 - 1 per station,
+   with a proven error bound of 1e-13 relative per term, and a power per station for the
+   periods where the bound does not hold (:mod:`railslosh.engine.localpoly`, docs/engine.md);
+   the bins agree with the per-station sums (``power="station"``, and the numpy fallback,
+   which always has a power per station) to ~1e-13.
 """
 
 from __future__ import annotations
@@ -53,11 +60,12 @@ from __future__ import annotations
 import numpy as np
 
 from railslosh.dynamics import Discrete, System
-from railslosh.engine.backend import BACKENDS, kernels, numba_available, use_numba
+from railslosh.engine.backend import BACKENDS, kernels, kernels_local, numba_available, use_numba
 from railslosh.engine.observer import observer_form
 from railslosh.engine.power import pow_constants, pow_numpy
 
-__all__ = ["BACKENDS", "forces", "numba_available", "stream", "stream_coefficients"]
+__all__ = ["BACKENDS", "POWERS", "forces", "numba_available", "stream", "stream_coefficients"]
+POWERS = ("local", "station")
 
 
 def _col(D: np.ndarray, j: int) -> np.ndarray:
@@ -178,6 +186,8 @@ def stream(
     n_bins,
     *,
     backend: str = "auto",
+    power: str = "local",
+    info: dict | None = None,
 ):
     """Streaming damage accumulation.
 
@@ -185,16 +195,33 @@ def stream(
     (max(F_k, 0) * scale)^exponent for the right (0) and left (1) rail; and ``fmax``,
     ``fmin`` (N, 2): the force extremes over all stations.  Memory: O(N x (n^2 + n_bins)),
     independent of the number of stations.
+
+    ``power``: how the compiled kernel sums the powers, ``"local"`` (by periods, item 5 of the
+    module docstring) or ``"station"`` (a power per station); the numpy fallback always has a
+    power per station.  ``info``, if a dict, receives ``damage_power`` (the method used) and,
+    for ``"local"``, ``periods`` (rail-periods of all runs) and ``fallback`` (how many of them
+    had a power per station).
     """
+    if power not in POWERS:
+        raise ValueError(f"power must be one of {POWERS}")
     numba = use_numba(backend)
     signals = np.ascontiguousarray(excitation.signals, dtype=float)
     bin_of_step = np.ascontiguousarray(bin_of_step, dtype=np.int64)
     n_bins = int(n_bins)
     co = stream_coefficients(system, disc, x0, excitation, exponent, scale)
-    if numba and kernels().supports(co):
+    used = "station"
+    if numba and kernels().supports(co) and power == "local":
+        bins, fmax, fmin, fails = kernels_local().stream(co, signals, bin_of_step, n_bins)
+        used = "local"
+        if info is not None:
+            info["periods"] = 2 * co["n"].size * kernels_local().n_periods(bin_of_step)
+            info["fallback"] = int(fails.sum())
+    elif numba and kernels().supports(co):
         bins, fmax, fmin = kernels().stream(co, signals, bin_of_step, n_bins)
     else:
         bins, fmax, fmin = _stream_numpy(co, signals, bin_of_step, n_bins)
+    if info is not None:
+        info["damage_power"] = used
     sc = co["sc"]
     if np.any(sc != 1.0):  # (F scale)^n = F^n scale^n
         bins *= (sc ** co["n"])[:, None, None]

@@ -1,0 +1,310 @@
+"""Compiled streaming kernels with the damage power by periods (:mod:`railslosh.engine.localpoly`).
+
+The recursion is that of :mod:`railslosh.engine.kernels` (its inlined per-station steps, so the
+forces and extremes are bit-identical); only the damage sums differ.  Per counted station the
+right force of each lane is stored in a period buffer (``PERIOD`` rows of the block) and the
+period's range [lo, hi] updated; at the end of a period (``PERIOD`` counted stations or the
+track's end):
+
+1. per lane and rail, the base F0 = (lo + hi) / 2 and the test m <= delta (lo > 0); a lane
+   that fails gets the base 0 and 1 / F0 = 0 (its polynomial sum is then multiplied by 0^n = 0);
+2. F0^n for the 2 B (lane, rail) pairs: two real powers per lane and period;
+3. per station and lane, eps = F / F0 - 1 for both rails and p(eps) by Horner (``DEGREE``
+   fused multiply-adds per rail), summed; at each change of bin the sums times F0^n go into
+   the bin;
+4. the failing (lane, rail) pairs' stations are gathered into one list and get the power of
+   every station (the per-station method, vectorised over the list), added to their bins;
+   ``fails`` counts the failing (rail, period) pairs per run.
+
+numba's cache keys on this file's source only, but the kernels inline code of
+:mod:`~railslosh.engine.kernels`, :mod:`~railslosh.engine.constants` and
+:mod:`~railslosh.engine.localpoly`: ``DEPENDS`` is the hash of those three files, checked at
+import (caching is switched off, with a warning, when they changed; tests/engine asserts it is
+current -- after a change there, update it, which also renews this file's cache).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import warnings
+from pathlib import Path
+
+import numba
+import numpy as np
+
+from railslosh.engine import kernels as kk
+from railslosh.engine.kernels import (
+    R_AH,
+    R_AL,
+    R_FR,
+    R_N,
+    R_W,
+    _fma,
+    _pow,
+    _prefer_wide_vectors,
+    _step2,
+    _step4,
+    _step_u,
+)
+from railslosh.engine.localpoly import DEGREE, PERIOD, coefficients, radius
+
+DEPENDS = "89d97df6a8720066"
+_HERE = Path(__file__).resolve().parent
+
+
+def depends() -> str:
+    """sha256 of the sources the kernels inline (kernels.py, constants.py, localpoly.py)."""
+    h = hashlib.sha256()
+    for name in ("kernels.py", "constants.py", "localpoly.py"):
+        h.update((_HERE / name).read_bytes())
+    return h.hexdigest()[:16]
+
+
+_CACHE = depends() == DEPENDS
+if not _CACHE:
+    warnings.warn(
+        "railslosh.engine.kernels_local: DEPENDS is stale (a source it inlines changed); "
+        "its kernels are compiled without caching",
+        RuntimeWarning,
+        stacklevel=1,
+    )
+
+B = kk.BLOCK
+K = DEGREE
+assert 1 <= K <= 13  # _horner is written out to degree 13
+# rows of the period buffer T of a block: range, radius, 1/F0 and F0 (-> F0^n) and the sums of
+# p for both rails (right, left adjacent: loops over 2 B lanes), coefficients c_0..c_K
+T_HI, T_LO, T_DEL, T_INV, T_BASE, T_ACC = 0, 1, 2, 3, 5, 7
+T_C = 9
+T_ROWS = T_C + K + 1
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _record(S, F, j):
+    """Period row j: the lanes' right forces."""
+    for l in range(B):  # noqa: E741 (lane)
+        F[j * B + l] = S[R_FR * B + l]
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _bases(S, T, F, L):
+    """Steps 1 and 2: the range of the period's L rows, 1/F0 (0 where the test fails), F0^n."""
+    for l in range(B):  # noqa: E741 (lane)
+        T[T_HI * B + l] = F[l]
+        T[T_LO * B + l] = F[l]
+    for j in range(1, L):
+        for l in range(B):  # noqa: E741 (lane)
+            f = F[j * B + l]
+            hi = T[T_HI * B + l]
+            lo = T[T_LO * B + l]
+            T[T_HI * B + l] = hi if hi > f else f
+            T[T_LO * B + l] = lo if lo < f else f
+    for l in range(B):  # noqa: E741 (lane)
+        hi = T[T_HI * B + l]
+        lo = T[T_LO * B + l]
+        W = S[R_W * B + l]
+        d = T[T_DEL * B + l]
+        hl = W - lo  # the left rail's range (rounding is monotone: the extremes of W - F)
+        ll = W - hi
+        ok_r = lo > 0.0 and hi - lo <= d * (hi + lo)
+        ok_l = ll > 0.0 and hl - ll <= d * (hl + ll)
+        br = 0.5 * (hi + lo) if ok_r else 0.0
+        bl = 0.5 * (hl + ll) if ok_l else 0.0
+        T[T_INV * B + l] = 1.0 / br if ok_r else 0.0
+        T[(T_INV + 1) * B + l] = 1.0 / bl if ok_l else 0.0
+        T[T_BASE * B + l] = br
+        T[(T_BASE + 1) * B + l] = bl
+    for j in range(2 * B):
+        T[T_BASE * B + j] = _pow(
+            T[T_BASE * B + j], S[R_N * B + j], S[R_AH * B + j], S[R_AL * B + j]
+        )
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _flush(T, bins, r0, b):
+    """bins[r0 + l, rail, b] += F0^n sum p; the sums reset."""
+    for l in range(B):  # noqa: E741 (lane)
+        bins[r0 + l, 0, b] += T[T_ACC * B + l] * T[T_BASE * B + l]
+        bins[r0 + l, 1, b] += T[(T_ACC + 1) * B + l] * T[(T_BASE + 1) * B + l]
+    for j in range(2 * B):
+        T[T_ACC * B + j] = 0.0
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _horner(T, l, e):  # noqa: E741 (lane)
+    """p(e) for lane l, written out (a loop over k is not unrolled before vectorising);
+    the branches on the constant K fold."""
+    p = T[(T_C + K) * B + l]
+    p = _fma(p, e, T[(T_C + 12) * B + l]) if K > 12 else p
+    p = _fma(p, e, T[(T_C + 11) * B + l]) if K > 11 else p
+    p = _fma(p, e, T[(T_C + 10) * B + l]) if K > 10 else p
+    p = _fma(p, e, T[(T_C + 9) * B + l]) if K > 9 else p
+    p = _fma(p, e, T[(T_C + 8) * B + l]) if K > 8 else p
+    p = _fma(p, e, T[(T_C + 7) * B + l]) if K > 7 else p
+    p = _fma(p, e, T[(T_C + 6) * B + l]) if K > 6 else p
+    p = _fma(p, e, T[(T_C + 5) * B + l]) if K > 5 else p
+    p = _fma(p, e, T[(T_C + 4) * B + l]) if K > 4 else p
+    p = _fma(p, e, T[(T_C + 3) * B + l]) if K > 3 else p
+    p = _fma(p, e, T[(T_C + 2) * B + l]) if K > 2 else p
+    p = _fma(p, e, T[(T_C + 1) * B + l]) if K > 1 else p
+    p = _fma(p, e, T[(T_C + 0) * B + l]) if K > 0 else p
+    return p
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _sums(S, T, F, j):
+    """Step 3 for period row j: sum p(F / F0 - 1) of both rails."""
+    for l in range(B):  # noqa: E741 (lane)
+        f = F[j * B + l]
+        er = _fma(f, T[T_INV * B + l], -1.0)
+        el = _fma(S[R_W * B + l] - f, T[(T_INV + 1) * B + l], -1.0)
+        T[T_ACC * B + l] += _horner(T, l, er)
+        T[(T_ACC + 1) * B + l] += _horner(T, l, el)
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _fallback(S, T, F, pb, L, bins, r0, fails, X):
+    """Step 4: a power per station for the failing (lane, rail) pairs of the period, gathered
+    into the rows of X (x, n, ah, al, then the destination) so that the power loop vectorises."""
+    nf = 0
+    for j in range(2 * B):  # (vectorised) most periods of a block have no failing pair
+        nf += 1 if T[T_INV * B + j] == 0.0 else 0
+    if nf == 0:
+        return
+    cnt = 0
+    nx = bins.shape[2]
+    for l in range(B):  # noqa: E741 (lane)
+        for rail in range(2):
+            if T[(T_INV + rail) * B + l] == 0.0:
+                fails[r0 + l] += 1
+                W = S[R_W * B + l]
+                for j in range(L):
+                    f = F[j * B + l]
+                    x = f if rail == 0 else W - f
+                    X[0, cnt] = x if x > 0.0 else 0.0
+                    X[1, cnt] = S[R_N * B + l]
+                    X[2, cnt] = S[R_AH * B + l]
+                    X[3, cnt] = S[R_AL * B + l]
+                    X[4, cnt] = float((l * 2 + rail) * nx + pb[j])
+                    cnt += 1
+    for c in range(cnt):
+        X[0, c] = _pow(X[0, c], X[1, c], X[2, c], X[3, c])
+    for c in range(cnt):
+        q = int(X[4, c])
+        lr = q // nx
+        bins[r0 + lr // 2, lr % 2, q % nx] += X[0, c]
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _period(S, T, F, pb, L, bins, r0, fails, X):
+    _bases(S, T, F, L)
+    cur = pb[0]
+    for j in range(L):
+        if pb[j] != cur:
+            _flush(T, bins, r0, cur)
+            cur = pb[j]
+        _sums(S, T, F, j)
+    _flush(T, bins, r0, cur)
+    _fallback(S, T, F, pb, L, bins, r0, fails, X)
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _scratch():
+    """The period's forces F (row j, lane l at j B + l: an array of its own, as LLVM vectorises
+    a lane loop only where it can tell the rows it writes from those it reads), the bin per
+    period row, the fallback's gather rows (X[4]: (2 lane + rail) n_bins + bin)."""
+    return np.empty(PERIOD * B), np.empty(PERIOD, np.int64), np.empty((5, 2 * B * PERIOD))
+
+
+@numba.njit(cache=_CACHE, error_model="numpy")
+def _block(S, T, ns, kappa, cant, bos, bins, fails, r0):
+    _prefer_wide_vectors()
+    F, pb, X = _scratch()
+    L = 0
+    for k in range(kappa.shape[0]):
+        if ns == 4:
+            _step4(S, kappa[k], cant[k])
+        else:
+            _step2(S, kappa[k], cant[k])
+        if bos[k] >= 0:
+            pb[L] = bos[k]
+            _record(S, F, L)
+            L += 1
+            if L == PERIOD:
+                _period(S, T, F, pb, L, bins, r0, fails, X)
+                L = 0
+    if L > 0:
+        _period(S, T, F, pb, L, bins, r0, fails, X)
+
+
+@numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
+def stream_blocks(buf, tbuf, ns, kappa, cant, bos, bins, fails):
+    for ib in numba.prange(buf.shape[0]):
+        _block(buf[ib], tbuf[ib], ns, kappa, cant, bos, bins, fails, ib * B)
+
+
+@numba.njit(cache=_CACHE, error_model="numpy")
+def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0):
+    _prefer_wide_vectors()
+    ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
+    F, pb, X = _scratch()
+    L = 0
+    for k in range(sig.shape[1]):
+        s = (
+            sig[0, k],
+            sig[1, k],
+            sig[2, k] if nsig > 2 else 0.0,
+            sig[3, k] if nsig > 3 else 0.0,
+            sig[4, k] if nsig > 4 else 0.0,
+            sig[5, k] if nsig > 5 else 0.0,
+        )
+        _step_u(S, ns, m, nsig, s)
+        if bos[k] >= 0:
+            pb[L] = bos[k]
+            _record(S, F, L)
+            L += 1
+            if L == PERIOD:
+                _period(S, T, F, pb, L, bins, r0, fails, X)
+                L = 0
+    if L > 0:
+        _period(S, T, F, pb, L, bins, r0, fails, X)
+
+
+@numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
+def stream_blocks_u(buf, tbuf, t_ns, t_m, t_nsig, sig, bos, bins, fails):
+    for ib in numba.prange(buf.shape[0]):
+        _block_u(buf[ib], tbuf[ib], t_ns, t_m, t_nsig, sig, bos, bins, fails, ib * B)
+
+
+def period_buffers(co):
+    """(nblk, T_ROWS B) period buffers: the empty range, delta and the coefficients per run."""
+    n = co["y0"].shape[1]
+    delta = radius(co["n"])
+    c = coefficients(co["n"], delta)
+    z = np.zeros(n)
+    cols = [z, z, delta * (1.0 - 1e-12)] + [z] * (T_C - 3)
+    return kk.to_blocks(cols + [c[:, k] for k in range(K + 1)], n)
+
+
+def stream(co, signals, bin_of_step, n_bins):
+    """As :func:`railslosh.engine.kernels.stream` (bins of max(F, 0)^n, unscaled, fmax, fmin),
+    plus ``fails`` (N,): the (rail, period) pairs per run that got the per-station power."""
+    buf, sig, (ns, m, nsig), bins = kk.pack(co, signals, n_bins)
+    tbuf = period_buffers(co)
+    fails = np.zeros(bins.shape[0], dtype=np.int64)
+    old = numba.set_parallel_chunksize(1)  # dynamic scheduling (as kernels.stream)
+    try:
+        if m == 1 and nsig == 2:
+            stream_blocks(buf, tbuf, ns, sig[0], sig[1], bin_of_step, bins, fails)
+        else:
+            tags = (np.empty((0,) * d) for d in (ns, m, nsig))
+            stream_blocks_u(buf, tbuf, *tags, sig, bin_of_step, bins, fails)
+    finally:
+        numba.set_parallel_chunksize(old)
+    n = co["y0"].shape[1]
+    return bins[:n], *kk.extremes(co, buf), fails[:n]
+
+
+def n_periods(bin_of_step) -> int:
+    """Periods per run (each has two rails)."""
+    return -(-int(np.count_nonzero(np.asarray(bin_of_step) >= 0)) // PERIOD)
