@@ -106,12 +106,16 @@ def _bases(S, T, F, L):
         d = T[T_DEL * B + l]
         hl = W - lo  # the left rail's range (rounding is monotone: the extremes of W - F)
         ll = W - hi
-        ok_r = lo > 0.0 and hi - lo <= d * (hi + lo)
-        ok_l = ll > 0.0 and hl - ll <= d * (hl + ll)
-        br = 0.5 * (hi + lo) if ok_r else 0.0
-        bl = 0.5 * (hl + ll) if ok_l else 0.0
-        T[T_INV * B + l] = 1.0 / br if ok_r else 0.0
-        T[(T_INV + 1) * B + l] = 1.0 / bl if ok_l else 0.0
+        ok_r = (lo > 0.0) & (hi - lo <= d * (hi + lo))  # (& and selects: no branches, so
+        ok_l = (ll > 0.0) & (hl - ll <= d * (hl + ll))  # that the lane loop vectorises)
+        br = 0.5 * (hi + lo)
+        bl = 0.5 * (hl + ll)
+        ir = 1.0 / br
+        il = 1.0 / bl
+        br = br if ok_r else 0.0
+        bl = bl if ok_l else 0.0
+        T[T_INV * B + l] = ir if ok_r else 0.0
+        T[(T_INV + 1) * B + l] = il if ok_l else 0.0
         T[T_BASE * B + l] = br
         T[(T_BASE + 1) * B + l] = bl
     for j in range(2 * B):
@@ -121,11 +125,11 @@ def _bases(S, T, F, L):
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _flush(T, bins, r0, b):
-    """bins[r0 + l, rail, b] += F0^n sum p; the sums reset."""
+def _flush(T, Bt, b):
+    """The block's bin b (both rails) += F0^n sum p; the sums reset."""
     for l in range(B):  # noqa: E741 (lane)
-        bins[r0 + l, 0, b] += T[T_ACC * B + l] * T[T_BASE * B + l]
-        bins[r0 + l, 1, b] += T[(T_ACC + 1) * B + l] * T[(T_BASE + 1) * B + l]
+        Bt[2 * b * B + l] += T[T_ACC * B + l] * T[T_BASE * B + l]
+        Bt[(2 * b + 1) * B + l] += T[(T_ACC + 1) * B + l] * T[(T_BASE + 1) * B + l]
     for j in range(2 * B):
         T[T_ACC * B + j] = 0.0
 
@@ -163,16 +167,17 @@ def _sums(S, T, F, j):
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _fallback(S, T, F, pb, L, bins, r0, fails, X):
+def _fallback(S, T, F, pb, L, Bt, r0, fails, X):
     """Step 4: a power per station for the failing (lane, rail) pairs of the period, gathered
-    into the rows of X (x, n, ah, al, then the destination) so that the power loop vectorises."""
+    into the arrays of X (x, n, ah, al, the power, 2 lane + rail, bin) so that the power loop
+    vectorises (it reads and writes separate arrays)."""
+    xs, es, ah, al, ys, lr, bn = X
     nf = 0
     for j in range(2 * B):  # (vectorised) most periods of a block have no failing pair
         nf += 1 if T[T_INV * B + j] == 0.0 else 0
     if nf == 0:
         return
     cnt = 0
-    nx = bins.shape[2]
     for l in range(B):  # noqa: E741 (lane)
         for rail in range(2):
             if T[(T_INV + rail) * B + l] == 0.0:
@@ -181,45 +186,58 @@ def _fallback(S, T, F, pb, L, bins, r0, fails, X):
                 for j in range(L):
                     f = F[j * B + l]
                     x = f if rail == 0 else W - f
-                    X[0, cnt] = x if x > 0.0 else 0.0
-                    X[1, cnt] = S[R_N * B + l]
-                    X[2, cnt] = S[R_AH * B + l]
-                    X[3, cnt] = S[R_AL * B + l]
-                    X[4, cnt] = float((l * 2 + rail) * nx + pb[j])
+                    xs[cnt] = x if x > 0.0 else 0.0
+                    es[cnt] = S[R_N * B + l]
+                    ah[cnt] = S[R_AH * B + l]
+                    al[cnt] = S[R_AL * B + l]
+                    lr[cnt] = 2 * l + rail
+                    bn[cnt] = pb[j]
                     cnt += 1
     for c in range(cnt):
-        X[0, c] = _pow(X[0, c], X[1, c], X[2, c], X[3, c])
-    for c in range(cnt):
-        q = int(X[4, c])
-        lr = q // nx
-        bins[r0 + lr // 2, lr % 2, q % nx] += X[0, c]
+        ys[c] = _pow(xs[c], es[c], ah[c], al[c])
+    for c in range(cnt):  # (no integer division: ~20 cycles each)
+        Bt[(2 * bn[c] + (lr[c] & 1)) * B + (lr[c] >> 1)] += ys[c]
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _period(S, T, F, pb, L, bins, r0, fails, X):
+def _period(S, T, F, pb, L, Bt, r0, fails, X):
     _bases(S, T, F, L)
     cur = pb[0]
     for j in range(L):
         if pb[j] != cur:
-            _flush(T, bins, r0, cur)
+            _flush(T, Bt, cur)
             cur = pb[j]
         _sums(S, T, F, j)
-    _flush(T, bins, r0, cur)
-    _fallback(S, T, F, pb, L, bins, r0, fails, X)
+    _flush(T, Bt, cur)
+    _fallback(S, T, F, pb, L, Bt, r0, fails, X)
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _unload(Bt, bins, r0):
+    """bins[r0 + l, rail, b] = the block's bins (rail, bin, lane order: the flushes write
+    contiguous lanes, not one page per run)."""
+    for l in range(B):  # noqa: E741 (lane)
+        for rail in range(2):
+            for b in range(bins.shape[2]):
+                bins[r0 + l, rail, b] = Bt[(2 * b + rail) * B + l]
 
 
 @numba.njit(inline="always", error_model="numpy")
 def _scratch():
     """The period's forces F (row j, lane l at j B + l: an array of its own, as LLVM vectorises
     a lane loop only where it can tell the rows it writes from those it reads), the bin per
-    period row, the fallback's gather rows (X[4]: (2 lane + rail) n_bins + bin)."""
-    return np.empty(PERIOD * B), np.empty(PERIOD, np.int64), np.empty((5, 2 * B * PERIOD))
+    period row, the fallback's gather arrays (see _fallback)."""
+    n = 2 * B * PERIOD
+    i = np.empty(n, np.int64)
+    X = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), i, np.empty_like(i))
+    return np.empty(PERIOD * B), np.empty(PERIOD, np.int64), X
 
 
 @numba.njit(cache=_CACHE, error_model="numpy")
 def _block(S, T, ns, kappa, cant, bos, bins, fails, r0):
     _prefer_wide_vectors()
     F, pb, X = _scratch()
+    Bt = np.zeros(2 * B * bins.shape[2])
     L = 0
     for k in range(kappa.shape[0]):
         if ns == 4:
@@ -231,10 +249,11 @@ def _block(S, T, ns, kappa, cant, bos, bins, fails, r0):
             _record(S, F, L)
             L += 1
             if L == PERIOD:
-                _period(S, T, F, pb, L, bins, r0, fails, X)
+                _period(S, T, F, pb, L, Bt, r0, fails, X)
                 L = 0
     if L > 0:
-        _period(S, T, F, pb, L, bins, r0, fails, X)
+        _period(S, T, F, pb, L, Bt, r0, fails, X)
+    _unload(Bt, bins, r0)
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
@@ -248,6 +267,7 @@ def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0):
     _prefer_wide_vectors()
     ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
     F, pb, X = _scratch()
+    Bt = np.zeros(2 * B * bins.shape[2])
     L = 0
     for k in range(sig.shape[1]):
         s = (
@@ -264,10 +284,11 @@ def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0):
             _record(S, F, L)
             L += 1
             if L == PERIOD:
-                _period(S, T, F, pb, L, bins, r0, fails, X)
+                _period(S, T, F, pb, L, Bt, r0, fails, X)
                 L = 0
     if L > 0:
-        _period(S, T, F, pb, L, bins, r0, fails, X)
+        _period(S, T, F, pb, L, Bt, r0, fails, X)
+    _unload(Bt, bins, r0)
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
@@ -279,8 +300,8 @@ def stream_blocks_u(buf, tbuf, t_ns, t_m, t_nsig, sig, bos, bins, fails):
 def period_buffers(co):
     """(nblk, T_ROWS B) period buffers: the empty range, delta and the coefficients per run."""
     n = co["y0"].shape[1]
-    delta = radius(co["n"])
-    c = coefficients(co["n"], delta)
+    delta = radius(co["n"], K)
+    c = coefficients(co["n"], delta, K)
     z = np.zeros(n)
     cols = [z, z, delta * (1.0 - 1e-12)] + [z] * (T_C - 3)
     return kk.to_blocks(cols + [c[:, k] for k in range(K + 1)], n)
