@@ -98,7 +98,9 @@ class Batch:
     def n(self):
         return self.system.n_runs
 
-    def stream(self, backend="auto"):
+    def stream(self, backend="auto", power="local", info=None, bin_of_step=None):
+        """engine.stream on this batch; ``bin_of_step`` all -1 times the recursion alone."""
+        bos = self.bin_of_step if bin_of_step is None else bin_of_step
         return engine.stream(
             self.system,
             self.disc,
@@ -106,9 +108,11 @@ class Batch:
             self.excitation,
             self.expo,
             1.0 / LAYOUT.n_wheels,
-            self.bin_of_step,
+            bos,
             self.n_bins,
             backend=backend,
+            power=power,
+            info=info,
         )
 
     def history_forces(self):
@@ -371,6 +375,37 @@ def main(argv=None):
             ts.append(time.perf_counter() - t0)
     ns_i, ns_i_med = min(ts_i) / steps_c * 1e9, float(np.median(ts_i)) / steps_c * 1e9
     ratio_i = min(ts_i) / min(ts_c)
+
+    # (c*) what the damage power costs: the same calls with a power per station (the method
+    # before docs/engine.md) and without damage (no counted station: the recursion alone, the
+    # floor); and the share of rail-periods that fell back to a power per station, here and on
+    # an FRA class 4 irregular track (2 inputs, 5 signals)
+    reps = 2 if quick else args.repeat
+    none = np.full(K, -1, dtype=np.int64)
+    variants = {"station": {"power": "station"}, "no_damage": {"bin_of_step": none}}
+    split = {}
+    for name, kw in variants.items():
+        for label, b_ in (("", batch), ("_inputs", inp)):
+            b_.stream("numba", **kw)
+            ts = []
+            for _ in range(reps):
+                t0 = time.perf_counter()
+                b_.stream("numba", **kw)
+                ts.append(time.perf_counter() - t0)
+            split[f"engine_ns_per_sample_step_{name}{label}"] = min(ts) / steps_c * 1e9
+    shares, info = {}, {}
+    for label, b_ in (("smooth", batch), ("inputs", inp)):
+        b_.stream("numba", info=info)
+        shares[label] = info["fallback"] / info["periods"]
+    method = info["damage_power"]
+    n_fra = 256 if quick else 1024
+    p_f, s_f, e_f = _take(design(n_runs), n_fra)
+    fra_irr = {"spectrum": "fra", "class": 4, "band": [3, 150], "seed": 7}
+    fra = prepare_batch(track, p_f, speed_kmh=s_f, cargo="sloshing", irregularity=fra_irr)
+    info = {}
+    fra_args = (fra.system, fra.disc, fra.x0, fra.excitation, e_f, 1.0 / LAYOUT.n_wheels)
+    engine.stream(*fra_args, batch.bin_of_step, batch.n_bins, backend="numba", info=info)
+    shares["fra4"] = info["fallback"] / info["periods"]
     from railslosh.engine import kernels as _kernels
 
     vector_bits, has_avx512 = _kernels.vector_width(), _kernels.cpu_has_avx512()
@@ -429,17 +464,45 @@ def main(argv=None):
         ),
         ("(c') engine.stream, numpy fallback", n_np, ns_np, "measured"),
         (
+            "    (c) with a power per station",
+            batch.n,
+            split["engine_ns_per_sample_step_station"],
+            "",
+        ),
+        (
+            "    (c) without damage (the recursion)",
+            batch.n,
+            split["engine_ns_per_sample_step_no_damage"],
+            "the floor",
+        ),
+        (
             "(c'') engine.stream, numba, 3 inputs, 6 sigs",
             inp.n,
             ns_i,
             f"median {ns_i_med:.2f}; {ratio_i:.2f} x (c), alternated",
+        ),
+        (
+            "    (c'') with a power per station",
+            inp.n,
+            split["engine_ns_per_sample_step_station_inputs"],
+            "",
+        ),
+        (
+            "    (c'') without damage (the recursion)",
+            inp.n,
+            split["engine_ns_per_sample_step_no_damage_inputs"],
+            "the floor",
         ),
     ]
     print(f"{'method':44s} {'runs':>6s} {'ns/sample-step':>15s} {'x engine':>10s}  note")
     for name, n, ns, note in rows:
         print(f"{name:44s} {n:6d} {ns:15.2f} {ns / ns_c:10.1f}  {note}")
     print(
-        f"\n(c) {batch.n} runs x {K} steps = {steps_c:.3g} sample-steps in {best_c * 1e3:.1f} ms "
+        f"\ndamage power: {method} (docs/engine.md); rail-periods with a power per station: "
+        + ", ".join(f"{k} {100 * v:.2f} %" for k, v in shares.items())
+    )
+    print(
+        f"(c) {batch.n} runs x {K} steps = {steps_c:.3g} sample-steps in {best_c * 1e3:.1f} ms "
         f"(median {med_c * 1e3:.1f} ms), {threads} threads; set-up (build_system + discretise + "
         f"equilibrium, not the engine) {setup_s * 1e3:.0f} ms; kernel vectors {vector_bits} bits "
         f"(CPU {'has' if has_avx512 else 'lacks'} AVX-512)"
@@ -537,6 +600,10 @@ def main(argv=None):
         "engine_ns_per_sample_step_inputs_median": ns_i_med,
         "engine_inputs_vs_main": ratio_i,
         "inputs_case": {"inputs": inp.m, "signals": inp.nsig, "runs": inp.n},
+        **split,
+        "damage_power_method": method,
+        "damage_power_fallback_share": shares,
+        "damage_power_fallback_fra4_runs": n_fra,
         "lsim_ns_per_sample_step": ns_a,
         "solve_ivp_ns_per_sample_step": ns_b,
         "solve_ivp_extrapolated_from_runs": n_b,
