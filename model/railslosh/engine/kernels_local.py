@@ -48,7 +48,7 @@ from railslosh.engine.kernels import (
 )
 from railslosh.engine.localpoly import DEGREE, PERIOD, coefficients, radius
 
-DEPENDS = "89d97df6a8720066"
+DEPENDS = "1c852218e8d369ee"
 _HERE = Path(__file__).resolve().parent
 
 
@@ -72,6 +72,7 @@ if not _CACHE:
 B = kk.BLOCK
 K = DEGREE
 assert 1 <= K <= 13  # _horner is written out to degree 13
+KE, KO = K - K % 2, K - 1 + K % 2  # the highest even and odd powers
 # rows of the period buffer T of a block: range, radius, 1/F0 and F0 (-> F0^n) and the sums of
 # p for both rails (right, left adjacent: loops over 2 B lanes), coefficients c_0..c_K
 T_HI, T_LO, T_DEL, T_INV, T_BASE, T_ACC = 0, 1, 2, 3, 5, 7
@@ -136,23 +137,27 @@ def _flush(T, Bt, b):
 
 @numba.njit(inline="always", error_model="numpy")
 def _horner(T, l, e):  # noqa: E741 (lane)
-    """p(e) for lane l, written out (a loop over k is not unrolled before vectorising);
-    the branches on the constant K fold."""
-    p = T[(T_C + K) * B + l]
-    p = _fma(p, e, T[(T_C + 12) * B + l]) if K > 12 else p
-    p = _fma(p, e, T[(T_C + 11) * B + l]) if K > 11 else p
-    p = _fma(p, e, T[(T_C + 10) * B + l]) if K > 10 else p
-    p = _fma(p, e, T[(T_C + 9) * B + l]) if K > 9 else p
-    p = _fma(p, e, T[(T_C + 8) * B + l]) if K > 8 else p
-    p = _fma(p, e, T[(T_C + 7) * B + l]) if K > 7 else p
-    p = _fma(p, e, T[(T_C + 6) * B + l]) if K > 6 else p
-    p = _fma(p, e, T[(T_C + 5) * B + l]) if K > 5 else p
-    p = _fma(p, e, T[(T_C + 4) * B + l]) if K > 4 else p
-    p = _fma(p, e, T[(T_C + 3) * B + l]) if K > 3 else p
-    p = _fma(p, e, T[(T_C + 2) * B + l]) if K > 2 else p
-    p = _fma(p, e, T[(T_C + 1) * B + l]) if K > 1 else p
-    p = _fma(p, e, T[(T_C + 0) * B + l]) if K > 0 else p
-    return p
+    """p(e) for lane l: Horner in e^2 for the even and the odd coefficients, p = even + e odd
+    (two chains of half the depth: the loop is bound by the FMA latency otherwise), written out
+    (a loop over k is not unrolled before vectorising); the branches on the constant K fold."""
+    e2 = e * e
+    pe = T[(T_C + KE) * B + l]
+    po = T[(T_C + KO) * B + l]
+    pe = _fma(pe, e2, T[(T_C + 12) * B + l]) if KE > 12 else pe
+    pe = _fma(pe, e2, T[(T_C + 10) * B + l]) if KE > 10 else pe
+    pe = _fma(pe, e2, T[(T_C + 8) * B + l]) if KE > 8 else pe
+    pe = _fma(pe, e2, T[(T_C + 6) * B + l]) if KE > 6 else pe
+    pe = _fma(pe, e2, T[(T_C + 4) * B + l]) if KE > 4 else pe
+    pe = _fma(pe, e2, T[(T_C + 2) * B + l]) if KE > 2 else pe
+    pe = _fma(pe, e2, T[(T_C + 0) * B + l]) if KE > 0 else pe
+    po = _fma(po, e2, T[(T_C + 13) * B + l]) if KO > 13 else po
+    po = _fma(po, e2, T[(T_C + 11) * B + l]) if KO > 11 else po
+    po = _fma(po, e2, T[(T_C + 9) * B + l]) if KO > 9 else po
+    po = _fma(po, e2, T[(T_C + 7) * B + l]) if KO > 7 else po
+    po = _fma(po, e2, T[(T_C + 5) * B + l]) if KO > 5 else po
+    po = _fma(po, e2, T[(T_C + 3) * B + l]) if KO > 3 else po
+    po = _fma(po, e2, T[(T_C + 1) * B + l]) if KO > 1 else po
+    return _fma(po, e, pe)
 
 
 @numba.njit(inline="always", error_model="numpy")

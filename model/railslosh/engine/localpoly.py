@@ -121,8 +121,13 @@ def coefficients(n, delta, degree=DEGREE):
 
 
 def evaluate(c, eps):
-    """p(eps) by Horner (the kernels' order; numpy, for tests)."""
-    p = c[..., -1]
-    for j in range(c.shape[-1] - 2, -1, -1):
-        p = p * eps + c[..., j]
-    return p
+    """p(eps) in the kernels' order (numpy, for tests): Horner in eps^2 for the even and the odd
+    coefficients, p = even + eps odd."""
+    e2 = eps * eps
+    even, odd = c[..., 0::2], c[..., 1::2]
+    pe, po = even[..., -1], odd[..., -1]
+    for j in range(even.shape[-1] - 2, -1, -1):
+        pe = pe * e2 + even[..., j]
+    for j in range(odd.shape[-1] - 2, -1, -1):
+        po = po * e2 + odd[..., j]
+    return po * eps + pe
