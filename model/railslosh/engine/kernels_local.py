@@ -81,25 +81,27 @@ T_ROWS = T_C + K + 1
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _record(S, F, j):
-    """Period row j: the lanes' right forces."""
-    for l in range(B):  # noqa: E741 (lane)
-        F[j * B + l] = S[R_FR * B + l]
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _bases(S, T, F, L):
-    """Steps 1 and 2: the range of the period's L rows, 1/F0 (0 where the test fails), F0^n."""
-    for l in range(B):  # noqa: E741 (lane)
-        T[T_HI * B + l] = F[l]
-        T[T_LO * B + l] = F[l]
-    for j in range(1, L):
+def _record(S, T, F, j):
+    """Period row j: the lanes' right forces, and the period's range."""
+    if j == 0:
         for l in range(B):  # noqa: E741 (lane)
-            f = F[j * B + l]
+            f = S[R_FR * B + l]
+            F[l] = f
+            T[T_HI * B + l] = f
+            T[T_LO * B + l] = f
+    else:
+        for l in range(B):  # noqa: E741 (lane)
+            f = S[R_FR * B + l]
+            F[j * B + l] = f
             hi = T[T_HI * B + l]
             lo = T[T_LO * B + l]
             T[T_HI * B + l] = hi if hi > f else f
             T[T_LO * B + l] = lo if lo < f else f
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _bases(S, T):
+    """Steps 1 and 2: from the period's range, 1/F0 (0 where the test fails) and F0^n."""
     for l in range(B):  # noqa: E741 (lane)
         hi = T[T_HI * B + l]
         lo = T[T_LO * B + l]
@@ -206,7 +208,7 @@ def _fallback(S, T, F, pb, L, Bt, r0, fails, X):
 
 @numba.njit(inline="always", error_model="numpy")
 def _period(S, T, F, pb, L, Bt, r0, fails, X):
-    _bases(S, T, F, L)
+    _bases(S, T)
     cur = pb[0]
     for j in range(L):
         if pb[j] != cur:
@@ -220,29 +222,40 @@ def _period(S, T, F, pb, L, Bt, r0, fails, X):
 @numba.njit(inline="always", error_model="numpy")
 def _unload(Bt, bins, r0):
     """bins[r0 + l, rail, b] = the block's bins (rail, bin, lane order: the flushes write
-    contiguous lanes, not one page per run)."""
+    contiguous lanes, not one page per run); Bt is left zero for the thread's next block."""
     for l in range(B):  # noqa: E741 (lane)
         for rail in range(2):
             for b in range(bins.shape[2]):
                 bins[r0 + l, rail, b] = Bt[(2 * b + rail) * B + l]
+                Bt[(2 * b + rail) * B + l] = 0.0
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _scratch():
-    """The period's forces F (row j, lane l at j B + l: an array of its own, as LLVM vectorises
-    a lane loop only where it can tell the rows it writes from those it reads), the bin per
-    period row, the fallback's gather arrays (see _fallback)."""
+def _scratch(fs, js, nb):
+    """Views of the thread's scratch rows (allocated once per call: allocations of this size
+    inside the parallel loop cost page faults and are returned to the system each time): the
+    period's forces F (row j, lane l at j B + l: an array of its own, as LLVM vectorises a lane
+    loop only where it can tell the rows it writes from those it reads), the block's bins Bt
+    (zero), the bin per period row, the fallback's gather arrays (see _fallback)."""
     n = 2 * B * PERIOD
-    i = np.empty(n, np.int64)
-    X = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), i, np.empty_like(i))
-    return np.empty(PERIOD * B), np.empty(PERIOD, np.int64), X
+    F = fs[: PERIOD * B]
+    X = [fs[PERIOD * B + q * n : PERIOD * B + (q + 1) * n] for q in range(5)]
+    Bt = fs[PERIOD * B + 5 * n : PERIOD * B + 5 * n + 2 * B * nb]
+    X = (X[0], X[1], X[2], X[3], X[4], js[PERIOD : PERIOD + n], js[PERIOD + n : PERIOD + 2 * n])
+    return F, Bt, js[:PERIOD], X
+
+
+def scratch(n_bins):
+    """Per-thread scratch rows for :func:`_scratch` (floats, integers)."""
+    nt, n = numba.get_num_threads(), 2 * B * PERIOD
+    fs = np.zeros((nt, PERIOD * B + 5 * n + 2 * B * n_bins))
+    return fs, np.zeros((nt, PERIOD + 2 * n), np.int64)
 
 
 @numba.njit(cache=_CACHE, error_model="numpy")
-def _block(S, T, ns, kappa, cant, bos, bins, fails, r0):
+def _block(S, T, ns, kappa, cant, bos, bins, fails, r0, fs, js):
     _prefer_wide_vectors()
-    F, pb, X = _scratch()
-    Bt = np.zeros(2 * B * bins.shape[2])
+    F, Bt, pb, X = _scratch(fs, js, bins.shape[2])
     L = 0
     for k in range(kappa.shape[0]):
         if ns == 4:
@@ -251,7 +264,7 @@ def _block(S, T, ns, kappa, cant, bos, bins, fails, r0):
             _step2(S, kappa[k], cant[k])
         if bos[k] >= 0:
             pb[L] = bos[k]
-            _record(S, F, L)
+            _record(S, T, F, L)
             L += 1
             if L == PERIOD:
                 _period(S, T, F, pb, L, Bt, r0, fails, X)
@@ -262,17 +275,17 @@ def _block(S, T, ns, kappa, cant, bos, bins, fails, r0):
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
-def stream_blocks(buf, tbuf, ns, kappa, cant, bos, bins, fails):
+def stream_blocks(buf, tbuf, ns, kappa, cant, bos, bins, fails, fs, js):
     for ib in numba.prange(buf.shape[0]):
-        _block(buf[ib], tbuf[ib], ns, kappa, cant, bos, bins, fails, ib * B)
+        t = numba.get_thread_id()
+        _block(buf[ib], tbuf[ib], ns, kappa, cant, bos, bins, fails, ib * B, fs[t], js[t])
 
 
 @numba.njit(cache=_CACHE, error_model="numpy")
-def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0):
+def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0, fs, js):
     _prefer_wide_vectors()
     ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
-    F, pb, X = _scratch()
-    Bt = np.zeros(2 * B * bins.shape[2])
+    F, Bt, pb, X = _scratch(fs, js, bins.shape[2])
     L = 0
     for k in range(sig.shape[1]):
         s = (
@@ -286,7 +299,7 @@ def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0):
         _step_u(S, ns, m, nsig, s)
         if bos[k] >= 0:
             pb[L] = bos[k]
-            _record(S, F, L)
+            _record(S, T, F, L)
             L += 1
             if L == PERIOD:
                 _period(S, T, F, pb, L, Bt, r0, fails, X)
@@ -297,9 +310,10 @@ def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0):
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
-def stream_blocks_u(buf, tbuf, t_ns, t_m, t_nsig, sig, bos, bins, fails):
+def stream_blocks_u(buf, tbuf, t_ns, t_m, t_nsig, sig, bos, bins, fails, fs, js):
     for ib in numba.prange(buf.shape[0]):
-        _block_u(buf[ib], tbuf[ib], t_ns, t_m, t_nsig, sig, bos, bins, fails, ib * B)
+        t = numba.get_thread_id()
+        _block_u(buf[ib], tbuf[ib], t_ns, t_m, t_nsig, sig, bos, bins, fails, ib * B, fs[t], js[t])
 
 
 def period_buffers(co):
@@ -318,13 +332,14 @@ def stream(co, signals, bin_of_step, n_bins):
     buf, sig, (ns, m, nsig), bins = kk.pack(co, signals, n_bins)
     tbuf = period_buffers(co)
     fails = np.zeros(bins.shape[0], dtype=np.int64)
+    scr = scratch(n_bins)
     old = numba.set_parallel_chunksize(1)  # dynamic scheduling (as kernels.stream)
     try:
         if m == 1 and nsig == 2:
-            stream_blocks(buf, tbuf, ns, sig[0], sig[1], bin_of_step, bins, fails)
+            stream_blocks(buf, tbuf, ns, sig[0], sig[1], bin_of_step, bins, fails, *scr)
         else:
             tags = (np.empty((0,) * d) for d in (ns, m, nsig))
-            stream_blocks_u(buf, tbuf, *tags, sig, bin_of_step, bins, fails)
+            stream_blocks_u(buf, tbuf, *tags, sig, bin_of_step, bins, fails, *scr)
     finally:
         numba.set_parallel_chunksize(old)
     n = co["y0"].shape[1]
