@@ -222,12 +222,18 @@ def _period(S, T, F, pb, L, Bt, r0, fails, X):
 @numba.njit(inline="always", error_model="numpy")
 def _unload(Bt, bins, r0):
     """bins[r0 + l, rail, b] = the block's bins (rail, bin, lane order: the flushes write
-    contiguous lanes, not one page per run); Bt is left zero for the thread's next block."""
-    for l in range(B):  # noqa: E741 (lane)
-        for rail in range(2):
-            for b in range(bins.shape[2]):
-                bins[r0 + l, rail, b] = Bt[(2 * b + rail) * B + l]
-                Bt[(2 * b + rail) * B + l] = 0.0
+    contiguous lanes, not one page per run), transposed in tiles of 8 bins (whose rows of Bt
+    stay in L1; element by element, each read missed it: ~1 ns per lane and station); Bt is
+    left zero for the thread's next block."""
+    nb = bins.shape[2]
+    for b0 in range(0, nb, 8):
+        b1 = b0 + 8 if b0 + 8 < nb else nb
+        for l in range(B):  # noqa: E741 (lane)
+            for rail in range(2):
+                for b in range(b0, b1):
+                    bins[r0 + l, rail, b] = Bt[(2 * b + rail) * B + l]
+    for i in range(2 * B * nb):
+        Bt[i] = 0.0
 
 
 @numba.njit(inline="always", error_model="numpy")
