@@ -80,9 +80,9 @@ def test_bins_equal_the_per_station_sums(layout, irregular):
     plan = SegmentPlan(bt.excitation.n_stations, DS, axle_layout(layout), 10.0)
     (bins, fmax, fmin), info = run(bt, expo, plan, backend="numba")
     assert info["damage_power"] == "local"
-    # both ways taken: most periods by the polynomial, some by a power per station (the fast
-    # runs lift a wheel, irregular track has large force ranges)
-    assert 0 < info["fallback"] < info["periods"] / 2, info
+    # both ways taken: periods by the polynomial and by a power per station (the fast runs lift
+    # a wheel; on irregular track most blocks switch to the per-station power, kernels_local)
+    assert 0 < info["fallback"] < info["periods"] / (1 if irregular else 2), info
     (b_st, fx_st, fn_st), i_st = run(bt, expo, plan, backend="numba", power="station")
     assert i_st["damage_power"] == "station"
     (b_np, fx_np, fn_np), _ = run(bt, expo, plan, backend="numpy")

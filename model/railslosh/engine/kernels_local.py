@@ -76,7 +76,10 @@ KE, KO = K - K % 2, K - 1 + K % 2  # the highest even and odd powers
 # rows of the period buffer T of a block: range, radius, 1/F0 and F0 (-> F0^n) and the sums of
 # p for both rails (right, left adjacent: loops over 2 B lanes), coefficients c_0..c_K
 T_HI, T_LO, T_DEL, T_INV, T_BASE, T_ACC = 0, 1, 2, 3, 5, 7
-T_C = 9
+T_X = 9  # (2 rows) the powers of a station in _station
+T_C = 11
+PROBE = 8  # periods before a block decides whether to switch to a power per station
+MAX_FAILING = 8  # failing (lane, rail) pairs per period (of 2 B) above which it switches
 T_ROWS = T_C + K + 1
 
 
@@ -179,11 +182,6 @@ def _fallback(S, T, F, pb, L, Bt, r0, fails, X):
     into the arrays of X (x, n, ah, al, the power, 2 lane + rail, bin) so that the power loop
     vectorises (it reads and writes separate arrays)."""
     xs, es, ah, al, ys, lr, bn = X
-    nf = 0
-    for j in range(2 * B):  # (vectorised) most periods of a block have no failing pair
-        nf += 1 if T[T_INV * B + j] == 0.0 else 0
-    if nf == 0:
-        return
     cnt = 0
     for l in range(B):  # noqa: E741 (lane)
         for rail in range(2):
@@ -208,6 +206,7 @@ def _fallback(S, T, F, pb, L, Bt, r0, fails, X):
 
 @numba.njit(inline="always", error_model="numpy")
 def _period(S, T, F, pb, L, Bt, r0, fails, X):
+    """Steps 1-4 for a period of L rows; returns its failing (lane, rail) pairs."""
     _bases(S, T)
     cur = pb[0]
     for j in range(L):
@@ -216,7 +215,61 @@ def _period(S, T, F, pb, L, Bt, r0, fails, X):
             cur = pb[j]
         _sums(S, T, F, j)
     _flush(T, Bt, cur)
-    _fallback(S, T, F, pb, L, Bt, r0, fails, X)
+    nf = 0
+    for j in range(2 * B):  # (vectorised) most periods of a block have no failing pair
+        nf += 1 if T[T_INV * B + j] == 0.0 else 0
+    if nf > 0:
+        _fallback(S, T, F, pb, L, Bt, r0, fails, X)
+    return nf
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _station(S, T, Bt, b):
+    """A power per station, as kernels.py, of rows FR, FL (right, left: adjacent) into bin b."""
+    for q in range(2 * B):
+        x = S[R_FR * B + q]
+        T[T_X * B + q] = x if x > 0.0 else 0.0
+    for q in range(2 * B):
+        T[T_X * B + q] = _pow(T[T_X * B + q], S[R_N * B + q], S[R_AH * B + q], S[R_AL * B + q])
+    for q in range(2 * B):
+        Bt[2 * b * B + q] += T[T_X * B + q]
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _counted(S, T, F, pb, Bt, r0, fails, X, st, b):
+    """A counted station of bin b: into the period (st[0] rows so far), or, once the block has
+    switched (st[1]), a power per station.  A block switches after ``PROBE`` periods with more
+    than ``MAX_FAILING`` failing pairs per period on average (st[3] of st[4]): gathering that
+    many costs more than a power for every station (rough irregular track)."""
+    if st[1] == 1:
+        _station(S, T, Bt, b)
+        st[2] += 1
+        if st[2] == PERIOD:  # a period of both rails of every lane with the per-station power
+            st[2] = 0
+            for l in range(B):  # noqa: E741 (lane)
+                fails[r0 + l] += 2
+        return
+    L = st[0]
+    pb[L] = b
+    _record(S, T, F, L)
+    L += 1
+    if L == PERIOD:
+        st[3] += _period(S, T, F, pb, L, Bt, r0, fails, X)
+        st[4] += 1
+        L = 0
+        if st[4] == PROBE and st[3] > PROBE * MAX_FAILING:
+            st[1] = 1
+    st[0] = L
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _last(S, T, F, pb, Bt, r0, fails, X, st):
+    """The track's end: the open period, or the count of the switched block's last one."""
+    if st[0] > 0:
+        _period(S, T, F, pb, st[0], Bt, r0, fails, X)
+    if st[1] == 1 and st[2] > 0:
+        for l in range(B):  # noqa: E741 (lane)
+            fails[r0 + l] += 2
 
 
 @numba.njit(inline="always", error_model="numpy")
@@ -242,41 +295,37 @@ def _scratch(fs, js, nb):
     inside the parallel loop cost page faults and are returned to the system each time): the
     period's forces F (row j, lane l at j B + l: an array of its own, as LLVM vectorises a lane
     loop only where it can tell the rows it writes from those it reads), the block's bins Bt
-    (zero), the bin per period row, the fallback's gather arrays (see _fallback)."""
+    (zero), the bin per period row, the fallback's gather arrays (see _fallback), the block's
+    state (see _counted)."""
     n = 2 * B * PERIOD
     F = fs[: PERIOD * B]
     X = [fs[PERIOD * B + q * n : PERIOD * B + (q + 1) * n] for q in range(5)]
     Bt = fs[PERIOD * B + 5 * n : PERIOD * B + 5 * n + 2 * B * nb]
     X = (X[0], X[1], X[2], X[3], X[4], js[PERIOD : PERIOD + n], js[PERIOD + n : PERIOD + 2 * n])
-    return F, Bt, js[:PERIOD], X
+    st = js[PERIOD + 2 * n : PERIOD + 2 * n + 5]
+    st[:] = 0
+    return F, Bt, js[:PERIOD], X, st
 
 
 def scratch(n_bins):
     """Per-thread scratch rows for :func:`_scratch` (floats, integers)."""
     nt, n = numba.get_num_threads(), 2 * B * PERIOD
     fs = np.zeros((nt, PERIOD * B + 5 * n + 2 * B * n_bins))
-    return fs, np.zeros((nt, PERIOD + 2 * n), np.int64)
+    return fs, np.zeros((nt, PERIOD + 2 * n + 5), np.int64)
 
 
 @numba.njit(cache=_CACHE, error_model="numpy")
 def _block(S, T, ns, kappa, cant, bos, bins, fails, r0, fs, js):
     _prefer_wide_vectors()
-    F, Bt, pb, X = _scratch(fs, js, bins.shape[2])
-    L = 0
+    F, Bt, pb, X, st = _scratch(fs, js, bins.shape[2])
     for k in range(kappa.shape[0]):
         if ns == 4:
             _step4(S, kappa[k], cant[k])
         else:
             _step2(S, kappa[k], cant[k])
         if bos[k] >= 0:
-            pb[L] = bos[k]
-            _record(S, T, F, L)
-            L += 1
-            if L == PERIOD:
-                _period(S, T, F, pb, L, Bt, r0, fails, X)
-                L = 0
-    if L > 0:
-        _period(S, T, F, pb, L, Bt, r0, fails, X)
+            _counted(S, T, F, pb, Bt, r0, fails, X, st, bos[k])
+    _last(S, T, F, pb, Bt, r0, fails, X, st)
     _unload(Bt, bins, r0)
 
 
@@ -291,8 +340,7 @@ def stream_blocks(buf, tbuf, ns, kappa, cant, bos, bins, fails, fs, js):
 def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0, fs, js):
     _prefer_wide_vectors()
     ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
-    F, Bt, pb, X = _scratch(fs, js, bins.shape[2])
-    L = 0
+    F, Bt, pb, X, st = _scratch(fs, js, bins.shape[2])
     for k in range(sig.shape[1]):
         s = (
             sig[0, k],
@@ -304,14 +352,8 @@ def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0, fs, js):
         )
         _step_u(S, ns, m, nsig, s)
         if bos[k] >= 0:
-            pb[L] = bos[k]
-            _record(S, T, F, L)
-            L += 1
-            if L == PERIOD:
-                _period(S, T, F, pb, L, Bt, r0, fails, X)
-                L = 0
-    if L > 0:
-        _period(S, T, F, pb, L, Bt, r0, fails, X)
+            _counted(S, T, F, pb, Bt, r0, fails, X, st, bos[k])
+    _last(S, T, F, pb, Bt, r0, fails, X, st)
     _unload(Bt, bins, r0)
 
 
