@@ -14,7 +14,9 @@ track's end):
    the bin;
 4. the failing (lane, rail) pairs' stations are gathered into one list and get the power of
    every station (the per-station method, vectorised over the list), added to their bins;
-   ``fails`` counts the failing (rail, period) pairs per run.
+   ``fails`` counts the failing (rail, period) pairs per run;
+5. a block whose first ``PROBE`` periods average more than ``MAX_FAILING`` failing pairs
+   (rough irregular track) switches to a power per station for the rest of the track.
 
 numba's cache keys on this file's source only, but the kernels inline code of
 :mod:`~railslosh.engine.kernels`, :mod:`~railslosh.engine.constants` and

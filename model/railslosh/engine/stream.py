@@ -50,7 +50,8 @@ forces become non-finite (an unstable system) gets NaN bins and extremes.
 5. The compiled path (``power="local"``, the default) sums the powers by periods of up to 16
    stations: one real power per period and rail and a polynomial in F / F0 - 1 per station,
    with a proven error bound of 1e-13 relative per term, and a power per station for the
-   periods where the bound does not hold (:mod:`railslosh.engine.localpoly`, docs/engine.md);
+   periods where the bound does not hold, or for whole blocks of runs where too many periods
+   fail it (:mod:`railslosh.engine.localpoly`, docs/engine.md);
    the bins agree with the per-station sums (``power="station"``, and the numpy fallback,
    which always has a power per station) to ~1e-13.
 """
