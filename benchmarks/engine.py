@@ -98,7 +98,7 @@ class Batch:
     def n(self):
         return self.system.n_runs
 
-    def stream(self, backend="auto", power="local", info=None, bin_of_step=None):
+    def stream(self, backend="auto", power="station", info=None, bin_of_step=None):
         """engine.stream on this batch; ``bin_of_step`` all -1 times the recursion alone."""
         bos = self.bin_of_step if bin_of_step is None else bin_of_step
         return engine.stream(
@@ -382,7 +382,7 @@ def main(argv=None):
     # an FRA class 4 irregular track (2 inputs, 5 signals)
     reps = 2 if quick else args.repeat
     none = np.full(K, -1, dtype=np.int64)
-    variants = {"station": {"power": "station"}, "no_damage": {"bin_of_step": none}}
+    variants = {"local": {"power": "local"}, "no_damage": {"bin_of_step": none}}
     split = {}
     for name, kw in variants.items():
         for label, b_ in (("", batch), ("_inputs", inp)):
@@ -395,16 +395,18 @@ def main(argv=None):
             split[f"engine_ns_per_sample_step_{name}{label}"] = min(ts) / steps_c * 1e9
     shares, info = {}, {}
     for label, b_ in (("smooth", batch), ("inputs", inp)):
-        b_.stream("numba", info=info)
+        b_.stream("numba", power="local", info=info)
         shares[label] = info["fallback"] / info["periods"]
-    method = info["damage_power"]
+    method = "station (default); local measured as a variant"
     n_fra = 256 if quick else 1024
     p_f, s_f, e_f = _take(design(n_runs), n_fra)
     fra_irr = {"spectrum": "fra", "class": 4, "band": [3, 150], "seed": 7}
     fra = prepare_batch(track, p_f, speed_kmh=s_f, cargo="sloshing", irregularity=fra_irr)
     info = {}
     fra_args = (fra.system, fra.disc, fra.x0, fra.excitation, e_f, 1.0 / LAYOUT.n_wheels)
-    engine.stream(*fra_args, batch.bin_of_step, batch.n_bins, backend="numba", info=info)
+    engine.stream(
+        *fra_args, batch.bin_of_step, batch.n_bins, backend="numba", power="local", info=info
+    )
     shares["fra4"] = info["fallback"] / info["periods"]
     from railslosh.engine import kernels as _kernels
 
@@ -464,10 +466,10 @@ def main(argv=None):
         ),
         ("(c') engine.stream, numpy fallback", n_np, ns_np, "measured"),
         (
-            "    (c) with a power per station",
+            "    (c) damage power by periods (local)",
             batch.n,
-            split["engine_ns_per_sample_step_station"],
-            "",
+            split["engine_ns_per_sample_step_local"],
+            "opt-in, docs/engine.md",
         ),
         (
             "    (c) without damage (the recursion)",
@@ -482,10 +484,10 @@ def main(argv=None):
             f"median {ns_i_med:.2f}; {ratio_i:.2f} x (c), alternated",
         ),
         (
-            "    (c'') with a power per station",
+            "    (c'') damage power by periods (local)",
             inp.n,
-            split["engine_ns_per_sample_step_station_inputs"],
-            "",
+            split["engine_ns_per_sample_step_local_inputs"],
+            "opt-in",
         ),
         (
             "    (c'') without damage (the recursion)",
@@ -498,8 +500,8 @@ def main(argv=None):
     for name, n, ns, note in rows:
         print(f"{name:44s} {n:6d} {ns:15.2f} {ns / ns_c:10.1f}  {note}")
     print(
-        f"\ndamage power: {method} (docs/engine.md); rail-periods with a power per station: "
-        + ", ".join(f"{k} {100 * v:.2f} %" for k, v in shares.items())
+        f"\ndamage power: {method} (docs/engine.md); with local, rail-periods with a power per "
+        "station: " + ", ".join(f"{k} {100 * v:.2f} %" for k, v in shares.items())
     )
     print(
         f"(c) {batch.n} runs x {K} steps = {steps_c:.3g} sample-steps in {best_c * 1e3:.1f} ms "

@@ -78,7 +78,7 @@ def test_bins_equal_the_per_station_sums(layout, irregular):
     bt, expo = batch(70, (30.0, 140.0), irregular)  # 2 blocks, the second padded
     assert bt.system.n_inputs == (2 if irregular else 1)  # the general kernel / the fused one
     plan = SegmentPlan(bt.excitation.n_stations, DS, axle_layout(layout), 10.0)
-    (bins, fmax, fmin), info = run(bt, expo, plan, backend="numba")
+    (bins, fmax, fmin), info = run(bt, expo, plan, backend="numba", power="local")
     assert info["damage_power"] == "local"
     # both ways taken: periods by the polynomial and by a power per station (the fast runs lift
     # a wheel; on irregular track most blocks switch to the per-station power, kernels_local)
@@ -110,7 +110,7 @@ def test_fallback_bins_are_exact_where_every_period_falls_back():
     bt, expo = batch(8, (120.0, 160.0), True, radius=150.0, seed=3)
     expo[:] = 9.7
     plan = SegmentPlan(bt.excitation.n_stations, DS, axle_layout("paper"), 10.0)
-    (bins, *_), info = run(bt, expo, plan, backend="numba")
+    (bins, *_), info = run(bt, expo, plan, backend="numba", power="local")
     (b_st, *_), _ = run(bt, expo, plan, backend="numba", power="station")
     assert info["fallback"] > info["periods"] / 2, info
     np.testing.assert_allclose(bins, b_st, rtol=1e-12, atol=0)

@@ -47,7 +47,8 @@ The streaming formulation (both backends)
 The power x^n (x >= 0, non-integer n per run) is :mod:`railslosh.engine.power`.  A run whose
 forces become non-finite (an unstable system) gets NaN bins and extremes.
 
-5. The compiled path (``power="local"``, the default) sums the powers by periods of up to 16
+5. The compiled path with ``power="local"`` (opt-in; the default is ``"station"``, a power per
+   station: see docs/engine.md for why) sums the powers by periods of up to 16
    stations: one real power per period and rail and a polynomial in F / F0 - 1 per station,
    with a proven error bound of 1e-13 relative per term, and a power per station for the
    periods where the bound does not hold, or for whole blocks of runs where too many periods
@@ -187,7 +188,7 @@ def stream(
     n_bins,
     *,
     backend: str = "auto",
-    power: str = "local",
+    power: str = "station",
     info: dict | None = None,
 ):
     """Streaming damage accumulation.
@@ -197,9 +198,10 @@ def stream(
     ``fmin`` (N, 2): the force extremes over all stations.  Memory: O(N x (n^2 + n_bins)),
     independent of the number of stations.
 
-    ``power``: how the compiled kernel sums the powers, ``"local"`` (by periods, item 5 of the
-    module docstring) or ``"station"`` (a power per station); the numpy fallback always has a
-    power per station.  ``info``, if a dict, receives ``damage_power`` (the method used) and,
+    ``power``: how the compiled kernel sums the powers, ``"station"`` (a power per station, the
+    default) or ``"local"`` (by periods, item 5 of the module docstring: ~12 % faster on smooth
+    track, slower on rough irregular track, ~15 s more to compile per kernel shape); the numpy
+    fallback always has a power per station.  ``info``, if a dict, receives ``damage_power`` (the method used) and,
     for ``"local"``, ``periods`` (rail-periods of all runs) and ``fallback`` (how many of them
     had a power per station).
     """
