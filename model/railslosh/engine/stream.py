@@ -201,9 +201,9 @@ def stream(
     ``power``: how the compiled kernel sums the powers, ``"station"`` (a power per station, the
     default) or ``"local"`` (by periods, item 5 of the module docstring: ~12 % faster on smooth
     track, slower on rough irregular track, ~15 s more to compile per kernel shape); the numpy
-    fallback always has a power per station.  ``info``, if a dict, receives ``damage_power`` (the method used) and,
-    for ``"local"``, ``periods`` (rail-periods of all runs) and ``fallback`` (how many of them
-    had a power per station).
+    fallback always has a power per station.  ``info``, if a dict, receives ``damage_power``
+    (the method used) and, for ``"local"``, ``periods`` (rail-periods of all runs) and
+    ``fallback`` (how many of them had a power per station).
     """
     if power not in POWERS:
         raise ValueError(f"power must be one of {POWERS}")
