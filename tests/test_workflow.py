@@ -469,9 +469,9 @@ def test_a_study_on_irregular_track(tmp_path):
     assert "**`main-line`: smooth, and `main-line-fra` (FRA" in report
     assert (wd / "reports" / "irregular" / "scenarios-liquid_damping.png").is_file()
     other = write_config(tmp_path / "b", {**yaml.safe_load(cfg.read_text()), "chunk_size": 40})
-    proc = snakemake(other.parent, configfile=other)
-    assert proc.returncode == 0, proc.stderr[-3000:]
     f = "results/irregular/main-line-fra/runs.nc"
+    proc = snakemake(other.parent, f, configfile=other)  # the irregular track's runs alone
+    assert proc.returncode == 0, proc.stderr[-3000:]
     with xr.open_dataset(wd / f) as a, xr.open_dataset(other.parent / f) as b:
         drop = ("history", "source", "configuration")  # the chunk size is in the provenance
         a.attrs = {k: v for k, v in a.attrs.items() if k not in drop}
