@@ -81,6 +81,28 @@ def snakemake(wd: Path, *args, configfile=None, timeout=600, env=None, **popen):
     )
 
 
+#: what building the DAG must not import (the DAG is parsed for every run and every cluster job)
+HEAVY_MODULES = ("xarray", "netCDF4", "matplotlib", "numba", "SALib", "railslosh.study.core")
+
+
+def dag_imports(wd: Path, *args) -> set[str]:
+    """The modules a dry run (``snakemake -n``) in ``wd`` imports (``python -X importtime``)."""
+    proc = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "snakemake", "-s", str(SNAKEFILE)]
+        + ["-n", "--quiet", *args],
+        cwd=wd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return {
+        line.rsplit("|", 1)[1].strip()
+        for line in proc.stderr.splitlines()
+        if "import time:" in line
+    }
+
+
 def planned_jobs(proc) -> dict[str, int]:
     """The job counts of a dry run (Snakemake's 'Job stats' table); {} if nothing to do."""
     text = proc.stdout + proc.stderr

@@ -16,10 +16,11 @@ import pytest
 import xarray as xr
 from conftest import (
     CONFIGS,
+    HEAVY_MODULES,
     ROOT,
-    SNAKEFILE,
     TINY_TRACKS,
     copy_study,
+    dag_imports,
     load_config,
     planned_jobs,
     snakemake,
@@ -137,22 +138,9 @@ def test_a_plain_rerun_does_nothing_and_an_interrupted_one_continues(until_ci_st
 
 @pytest.mark.slow
 def test_building_the_dag_of_a_stopped_study_imports_nothing_heavy(until_ci_study):
-    proc = subprocess.run(
-        [sys.executable, "-X", "importtime", "-m", "snakemake", "-s", str(SNAKEFILE)]
-        + ["-n", "--quiet", "--configfile", str(UNTIL)],
-        cwd=until_ci_study,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    imported = {
-        line.rsplit("|", 1)[1].strip()
-        for line in proc.stderr.splitlines()
-        if "import time:" in line
-    }
+    imported = dag_imports(until_ci_study, "--configfile", str(UNTIL))
     assert "railslosh.study.config_sampling" in imported
-    for heavy in ("xarray", "netCDF4", "matplotlib", "numba", "SALib", "railslosh.study.core"):
+    for heavy in HEAVY_MODULES:
         assert heavy not in imported, heavy
 
 

@@ -15,10 +15,12 @@ import yaml
 from conftest import (
     CONFIGS,
     FIGS,
+    HEAVY_MODULES,
     ROOT,
     SNAKEFILE,
     TINY_TRACKS,
     copy_study,
+    dag_imports,
     load_config,
     planned_jobs,
     snakemake,
@@ -300,31 +302,9 @@ def test_a_script_runs_by_hand_through_mock_snakemake(tiny_study, tmp_path):
 
 
 def test_building_the_dag_imports_nothing_heavy(tiny_study):
-    proc = subprocess.run(
-        [
-            sys.executable,
-            "-X",
-            "importtime",
-            "-m",
-            "snakemake",
-            "-s",
-            str(SNAKEFILE),
-            "-n",
-            "--quiet",
-        ],
-        cwd=tiny_study,
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    imported = {
-        line.rsplit("|", 1)[1].strip()
-        for line in proc.stderr.splitlines()
-        if "import time:" in line
-    }
+    imported = dag_imports(tiny_study)
     assert "railslosh.study.config" in imported
-    for heavy in ("xarray", "netCDF4", "matplotlib", "numba", "SALib", "railslosh.study.core"):
+    for heavy in HEAVY_MODULES:
         assert heavy not in imported, heavy
 
 
