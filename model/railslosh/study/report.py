@@ -191,9 +191,10 @@ def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
     return md
 
 
-def scenarios_section(pair_list, sobol_paths, labels, figure: str | None) -> list[str]:
-    """The smooth tracks beside their irregular scenarios: the liquid damping's indices."""
-    from railslosh.study.scenarios import PARAMETER, side_by_side
+def scenarios_section(pair_list, sobol_paths, labels, figure, report_path) -> list[str]:
+    """The smooth tracks beside their irregular scenarios: the liquid damping's indices (a
+    table, and the bar figure drawn to ``figure`` if it is given)."""
+    from railslosh.study.scenarios import PARAMETER, plot_side_by_side, side_by_side
 
     if not pair_list:
         return []
@@ -205,6 +206,9 @@ def scenarios_section(pair_list, sobol_paths, labels, figure: str | None) -> lis
     table = side_by_side(pair_list, indices, labels)
     if not table:
         return []
+    if figure:
+        plot_side_by_side(pair_list, indices, figure)
+        figure = os.path.relpath(figure, Path(report_path).parent)
     return [
         "## Smooth and irregular track: how much the liquid matters",
         "",
@@ -270,8 +274,9 @@ def write_report(
         "",
         *sections,
     ]
-    figure = os.path.relpath(scenario_figure, path.parent) if scenario_figure else None
-    md += scenarios_section(list(scenarios), sobol_paths, scenario_labels or {}, figure)
+    md += scenarios_section(
+        list(scenarios), sobol_paths, scenario_labels or {}, scenario_figure, path
+    )
     for name in tracks:
         rp = next(p for p in runs_paths if Path(p).parent.name == name)
         sp = next(p for p in sobol_paths if Path(p).parent.name == name)

@@ -25,6 +25,19 @@ FACTOR_MEANING = {
 }
 
 
+def irregularity_label(irr: Mapping) -> str:
+    """'ERRI B176 low disturbance, band 3-150 m' for an irregularity spec."""
+    from railslosh.excitation.irregularity.spectra import spectrum
+
+    level = irr.get("class", irr.get("level"))
+    lo, hi = irr["band"]
+    if level is not None:
+        what = spectrum(irr["spectrum"], level).label
+    else:  # the class is a factor of the design
+        what = f"{irr['spectrum'].upper()} spectra, class sampled (irregularity_class)"
+    return f"{what}, band {lo:g}-{hi:g} m"
+
+
 def _cell(ind: xr.Dataset, output: str, parameter: str, key: str) -> str:
     if parameter not in ind["parameter"].values or output not in ind["output"].values:
         return "–"
@@ -80,19 +93,8 @@ def plot_side_by_side(pair_list, indices: Mapping[str, xr.Dataset], path, parame
         outs = [str(o) for o in indices[rough]["output"].values]
         x = np.arange(len(outs))
         for shift, name, what in ((-0.2, smooth, "smooth"), (0.2, rough, "irregular")):
-            ind = indices[name]
-            st = [
-                float(ind["ST"].sel(output=o, parameter=parameter))
-                if o in ind["output"].values
-                else np.nan
-                for o in outs
-            ]
-            ci = [
-                float(ind["ST_conf"].sel(output=o, parameter=parameter))
-                if o in ind["output"].values
-                else np.nan
-                for o in outs
-            ]
+            ind = indices[name].reindex(output=outs)  # NaN for an output it lacks
+            st, ci = (ind[k].sel(parameter=parameter).values for k in ("ST", "ST_conf"))
             ax.bar(x + shift, st, 0.4, yerr=ci, capsize=3, label=f"{what} ({name})")
         ax.set_xticks(x, [o.replace("_", " ") for o in outs], fontsize=7, rotation=35, ha="right")
         ax.set_title(smooth, fontsize=9)
