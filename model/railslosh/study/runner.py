@@ -108,14 +108,7 @@ def run_chunk(
         parts.append(part.assign_coords(run=sub["run"].values[idx]))
     if len(parts) == 1:
         return parts[0]
-    res = xr.concat(
-        parts,
-        dim="run",
-        data_vars="minimal",
-        coords="minimal",
-        compat="override",
-        combine_attrs="drop_conflicts",
-    )
+    res = _concat_runs(parts, "drop_conflicts")
     res = res.sortby("run")
     for key in columns:
         res.attrs[key] = "per run"
@@ -225,6 +218,18 @@ def _run(
     return res
 
 
+def _concat_runs(parts, combine_attrs: str) -> xr.Dataset:
+    """Datasets of disjoint runs along ``run`` (variables without ``run`` taken from the first)."""
+    return xr.concat(
+        parts,
+        dim="run",
+        data_vars="minimal",
+        coords="minimal",
+        compat="override",
+        combine_attrs=combine_attrs,
+    )
+
+
 def gather(
     chunks: Sequence[xr.Dataset], n_runs: int | None = None, *, prefix: bool = False
 ) -> xr.Dataset:
@@ -234,14 +239,7 @@ def gather(
     chunks = list(chunks)
     first = [int(c["run"].values[0]) if c.sizes["run"] else 0 for c in chunks]
     chunks = [chunks[i] for i in np.argsort(first, kind="stable")]  # whole chunks first
-    out = xr.concat(
-        chunks,
-        dim="run",
-        data_vars="minimal",
-        coords="minimal",
-        compat="override",
-        combine_attrs="override",
-    )
+    out = _concat_runs(chunks, "override")
     order = np.argsort(out["run"].values, kind="stable")
     if np.any(order != np.arange(order.size)):  # runs out of order within a chunk
         out = out.isel(run=order)
