@@ -408,9 +408,9 @@ def main(argv=None):
         *fra_args, batch.bin_of_step, batch.n_bins, backend="numba", power="local", info=info
     )
     shares["fra4"] = info["fallback"] / info["periods"]
-    from railslosh.engine import kernels as _kernels
+    from railslosh.engine import simd as _simd
 
-    vector_bits, has_avx512 = _kernels.vector_width(), _kernels.cpu_has_avx512()
+    vector_bits, has_avx512 = _simd.vector_width(), _simd.cpu_has_avx512()
     if has_avx512 and vector_bits < 512:
         print(
             f"WARNING: the CPU has AVX-512 but the kernel uses {vector_bits}-bit vectors "

@@ -89,3 +89,26 @@ def test_segment_sums_keep_the_leading_shape_and_check_the_bins():
     np.testing.assert_allclose(got, _sparse_reference(plan, bins), rtol=1e-12)
     with pytest.raises(ParameterError, match="columns"):
         plan.segments_from_bins(bins[..., :-1])
+
+
+@pytest.mark.parametrize("layout", LAYOUTS, ids=lambda lay: f"{lay.name}{lay.offsets}")
+def test_bin_targets_are_the_segment_windows(layout):
+    """The map the streaming kernel applies (bin -> the segment it feeds, per wheel) sums the
+    bins into the segments exactly as segments_from_bins and the sparse reference do."""
+    from railslosh.engine.stream import sum_into_targets
+
+    plan = SegmentPlan(4001, 0.5, layout, 5.0)
+    tgt = plan.bin_targets
+    assert tgt.shape == (plan.n_bins, layout.n_wheels) and tgt.dtype == np.int64
+    assert tgt.min() >= -1 and tgt.max() == plan.n_segments - 1
+    # each segment gets steps_per_segment stations from every wheel
+    stations = np.bincount(plan.bin_of_step[plan.bin_of_step >= 0], minlength=plan.n_bins)
+    per_seg = np.zeros(plan.n_segments)
+    for w in range(layout.n_wheels):
+        ok = tgt[:, w] >= 0
+        np.add.at(per_seg, tgt[ok, w], stations[ok])
+    np.testing.assert_array_equal(per_seg, layout.n_wheels * plan.steps_per_segment)
+    bins = np.random.default_rng(3).lognormal(0.0, 2.0, (4, 2, plan.n_bins))
+    got = sum_into_targets(bins, tgt, plan.n_segments)
+    np.testing.assert_allclose(got, _sparse_reference(plan, bins), rtol=1e-12, atol=0)
+    np.testing.assert_allclose(got, plan.segments_from_bins(bins), rtol=1e-12, atol=0)

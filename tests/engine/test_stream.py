@@ -218,3 +218,32 @@ def test_single_run_and_inputs_untouched(backend):
     assert bins.shape == (1, 2, nb) and fmax.shape == fmin.shape == (1, 2)
     for a, b in zip(before, (disc.Phi, disc.G0, disc.G1, x0), strict=True):
         np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("backend", ["numpy", pytest.param("numba", marks=numba_only)])
+@pytest.mark.parametrize("cargo", ["sloshing", "frozen"])
+def test_targets_sum_the_bins_into_their_outputs(backend, cargo):
+    """stream(targets=...) (the kernel adds each bin's sum to its outputs as it goes) equals
+    the bins summed afterwards; identity targets give the bins themselves, bit for bit."""
+    system, disc, x0, exc, expo = setup(cargo, "foh", n_runs=70, speeds=(30.0, 120.0))
+    bos, nb = bins_plan(exc.n_stations, size=7)
+    args = (system, disc, x0, exc, expo, 0.5, bos, nb)
+    bins, fmax, fmin = engine.stream(*args, backend=backend)
+    rng = np.random.default_rng(5)
+    n_out = nb // 3
+    tgt = rng.integers(-1, n_out, (nb, 4))  # overlapping, repeated and missing targets
+    tgt[0] = n_out - 1
+    out, fmax_t, fmin_t = engine.stream(*args, backend=backend, targets=tgt, n_out=n_out)
+    ref = np.zeros((bins.shape[0], 2, n_out))
+    for b in range(nb):
+        for t in tgt[b]:
+            if t >= 0:
+                ref[..., t] += bins[..., b]
+    np.testing.assert_allclose(out, ref, rtol=1e-13, atol=0)
+    np.testing.assert_array_equal(fmax_t, fmax)
+    np.testing.assert_array_equal(fmin_t, fmin)
+    ident = np.arange(nb)[:, None]
+    same, *_ = engine.stream(*args, backend=backend, targets=ident, n_out=nb)
+    np.testing.assert_array_equal(same, bins)
+    with pytest.raises(ValueError, match="targets"):
+        engine.stream(*args, backend=backend, targets=tgt, n_out=n_out - 1)

@@ -90,11 +90,15 @@ def test_no_import_cycles():
     assert not cycles, cycles
 
 
-def test_kernels_import_only_the_constants_leaf():
+def test_kernels_import_only_leaves():
+    """The compiled kernels' numba cache keys on kernels.py alone: what it imports of the
+    package (the constants and the LLVM intrinsics) imports nothing of it."""
+    leaves = ("railslosh.engine.constants", "railslosh.engine.llvm")
     deps = _module_level_imports("railslosh.engine.kernels", PKG / "engine" / "kernels.py")
-    assert {d for d in deps if not d.startswith("railslosh.engine.constants")} == set()
-    leaf = _module_level_imports("railslosh.engine.constants", PKG / "engine" / "constants.py")
-    assert leaf == set()
+    assert {d for d in deps if not d.startswith(leaves)} == set()
+    for leaf in leaves:
+        path = PKG / "engine" / (leaf.rsplit(".", 1)[1] + ".py")
+        assert _module_level_imports(leaf, path) == set()
 
 
 @pytest.mark.parametrize("name,path", list(_modules()), ids=[m for m, _ in _modules()])

@@ -268,7 +268,7 @@ def stream_measures(
     trk, system, stable = bt.track, bt.system, bt.stable
     e = np.broadcast_to(check_exponent(exponent), (system.n_runs,)).astype(float)
     plan = _plan(int(trk.curvature.size), float(trk.ds), layout, float(segment_length))
-    bins, fmax, fmin = stream(
+    seg, fmax, fmin = stream(
         system,
         bt.disc,
         bt.x0,
@@ -278,9 +278,11 @@ def stream_measures(
         plan.bin_of_step,
         plan.n_bins,
         backend=backend,
+        targets=plan.bin_targets,  # the kernel sums the bins into the segments
+        n_out=plan.n_segments,
     )
-    seg = plan.segments_from_bins(bins, layout.cars, overwrite_bins=True)
-    del bins
+    if layout.cars != 1:
+        seg *= layout.cars
     ctx = _context(
         seg,
         _static_segment(system.total_weight, e, plan),

@@ -95,6 +95,17 @@ class SegmentPlan:
     def n_bins(self) -> int:
         return self._bins[1]
 
+    @cached_property
+    def bin_targets(self) -> np.ndarray:
+        """(n_bins, n_wheels) int64: the segment whose window of wheel w holds bin b, -1 if
+        none -- the sums of :meth:`segments_from_bins` as a map, which the streaming kernel
+        applies as it goes (``railslosh.engine.stream.stream(targets=...)``)."""
+        out = np.full((self.n_bins, self.layout.n_wheels), -1, dtype=np.int64)
+        for w, groups in enumerate(self._bins[2]):
+            for s0, s1, b0, L in groups:
+                out[b0 : b0 + (s1 - s0) * L, w] = np.repeat(np.arange(s0, s1), L)
+        return out
+
     @property
     def _identity(self) -> bool:
         """One wheel: every segment is one bin (the bins are the segments)."""

@@ -7,7 +7,10 @@ in L1).  Stations are the outer loop and the lanes of a block the inner loops, s
 recursions of many runs advance in SIMD lock-step (throughput-, not latency-bound);
 blocks run in parallel (``prange``).  Per station: one loop over the lanes for forces,
 extremes and the state update (plain multiply-adds in the numpy fallback's order, so
-forces are bit-identical), then one loop over 2 x lanes (right, left) for the powers.
+forces are bit-identical), then one loop over 2 x lanes (right, left) for the powers, whose
+sums are added, at each change of bin, to the bin's targets (the segments it feeds, one per
+wheel) in the thread's accumulator rows, which go to the runs' rows of the result at the end of
+a block -- no (runs, bins) array.
 One input of two signals (the lateral acceleration from curvature and cant) has its own
 kernel (:func:`stream_blocks`); every other shape -- 1 to 3 inputs u_j = sum_c g_jc s_c of
 2 to 6 signals -- :func:`stream_blocks_u`, compiled (once, cached) per shape, so that all
@@ -20,7 +23,7 @@ The loops ask LLVM for 512-bit vectors (function attribute ``prefer-vector-width
 :func:`_prefer_wide_vectors`; LLVM's default for AVX-512 CPUs is 256 bits, zmm registers make the
 kernel ~1.4x faster here, elsewhere the attribute is harmless).  Neither numba nor llvmlite can
 set a string function attribute publicly, so the request extends llvmlite's attribute set; if
-that fails it warns once, and :func:`vector_width` reports from the generated assembly what the
+that fails it warns once, and :func:`railslosh.engine.simd.vector_width` reports from the generated assembly what the
 kernel really uses (tests/engine and the benchmark check it).  Builtin ``min``/``max`` are
 avoided in the loops (calls block vectorisation); ``error_model="numpy"`` removes the
 division-by-zero checks.  :mod:`railslosh.engine.kernels_local` builds on these kernels.
@@ -29,14 +32,9 @@ division-by-zero checks.  :mod:`railslosh.engine.kernels_local` builds on these 
 from __future__ import annotations
 
 import mmap
-import warnings
 
 import numba
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.core import cgutils
-from numba.core.extending import intrinsic
 
 from railslosh.engine.constants import (
     EXP_C,
@@ -49,6 +47,7 @@ from railslosh.engine.constants import (
     SQRT_HALF_BITS,
     TOP12,
 )
+from railslosh.engine.llvm import _f2i, _fma, _i2f, _prefer_wide_vectors
 
 BLOCK = 64  # lanes (runs) per block (32 and 128 measured slower)
 _PAGE = mmap.PAGESIZE
@@ -57,65 +56,6 @@ STATE_DIMS = (2, 4)
 C0, C1, C2, C3, C4, C5, C6, C7, C8, C9, C10, C11 = EXP_C
 (Q0, Q1, Q2, Q3, Q4, Q5, Q6, Q7, Q8, Q9, Q10, Q11, Q12, Q13, Q14, Q15, Q16, Q17, Q18,
  Q19) = LOG_P
-
-# --- LLVM intrinsics -----------------------------------------------------------------
-
-
-@intrinsic
-def _f2i(typingctx, x):
-    """Bit pattern of a float64 as int64."""
-    sig = types.int64(types.float64)
-
-    def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.IntType(64))
-
-    return sig, codegen
-
-
-@intrinsic
-def _i2f(typingctx, i):
-    """float64 with the given int64 bit pattern."""
-    sig = types.float64(types.int64)
-
-    def codegen(context, builder, signature, args):
-        return builder.bitcast(args[0], ir.DoubleType())
-
-    return sig, codegen
-
-
-@intrinsic
-def _fma(typingctx, a, b, c):
-    """a * b + c rounded once (llvm.fma; vectorises to vfmadd)."""
-    sig = types.float64(types.float64, types.float64, types.float64)
-
-    def codegen(context, builder, signature, args):
-        d = ir.DoubleType()
-        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(d, [d, d, d]), "llvm.fma.f64")
-        return builder.call(fn, args)
-
-    return sig, codegen
-
-
-_WIDE = '"prefer-vector-width"="512"'
-
-
-@intrinsic
-def _prefer_wide_vectors(typingctx):
-    """Mark the function being compiled with prefer-vector-width=512 (no code)."""
-    sig = types.void()
-
-    def codegen(context, builder, signature, args):
-        attrs = builder.function.attributes
-        try:  # llvmlite's attribute set only knows enum attributes: extend this instance's
-            attrs._known = frozenset(attrs._known) | {_WIDE}
-            attrs.add(_WIDE)
-        except (AttributeError, TypeError, ValueError) as exc:  # pragma: no cover
-            warnings.warn(f"railslosh: cannot ask LLVM for 512-bit vectors ({exc}); the "
-                          "kernel keeps LLVM's default width", RuntimeWarning, stacklevel=1)
-        return context.get_dummy_value()
-
-    return sig, codegen
-
 
 # --- x^n -----------------------------------------------------------------------------
 
@@ -232,13 +172,32 @@ def _powers(S):
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _flush(S, bins, r0, b):
-    """bins[r0 + l, rail, b] += acc; acc = 0 (lanes l of the block starting at run r0)."""
-    for l in range(B):  # noqa: E741 (lane)
-        bins[r0 + l, 0, b] += S[R_ACCR * B + l]
-        bins[r0 + l, 1, b] += S[R_ACCL * B + l]
+def _flush(S, acc, b, tgt):
+    """acc[(t, rail, l)] += the block's sums for each target t = tgt[b, j] >= 0 of bin b (the
+    segments that bin b feeds, one per wheel); the sums = 0 (acc: the thread's (n_out, 2, B)
+    rows, lanes last, so that a flush adds contiguous lanes)."""
+    for j in range(tgt.shape[1]):
+        t = tgt[b, j]
+        if t >= 0:
+            for l in range(B):  # noqa: E741 (lane)
+                acc[(2 * t) * B + l] += S[R_ACCR * B + l]
+                acc[(2 * t + 1) * B + l] += S[R_ACCL * B + l]
     for j in range(2 * B):
         S[R_ACCR * B + j] = 0.0
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _unload(acc, res, r0):
+    """res[r0 + l, rail, t] = acc[(t, rail, l)] for the block's lanes l (the rows written stay
+    in cache across t); acc = 0."""
+    nl = res.shape[0] - r0
+    nl = B if nl > B else nl
+    for t in range(res.shape[2]):
+        for rail in range(2):
+            for l in range(nl):  # noqa: E741 (lane)
+                res[r0 + l, rail, t] = acc[(2 * t + rail) * B + l]
+    for j in range(acc.shape[0]):
+        acc[j] = 0.0
 
 
 @numba.njit(inline="always", error_model="numpy")
@@ -294,7 +253,7 @@ def _step2(S, kap, ct):
 
 
 @numba.njit(error_model="numpy")
-def _block(S, ns, kappa, cant, bos, bins, r0):
+def _block(S, ns, kappa, cant, bos, tgt, acc):
     _prefer_wide_vectors()
     cur = -1
     for k in range(kappa.shape[0]):
@@ -306,19 +265,23 @@ def _block(S, ns, kappa, cant, bos, bins, r0):
         if b >= 0:
             if b != cur:
                 if cur >= 0:
-                    _flush(S, bins, r0, cur)
+                    _flush(S, acc, cur, tgt)
                 cur = b
             _powers(S)
     if cur >= 0:
-        _flush(S, bins, r0, cur)
+        _flush(S, acc, cur, tgt)
 
 
 @numba.njit(parallel=True, cache=True, error_model="numpy")
-def stream_blocks(buf, ns, kappa, cant, bos, bins):
-    """buf (nblk, n_rows * B): block buffers (updated in place); bins (nblk * B, 2, n_bins)
-    (zeros) receives the sums."""
+def stream_blocks(buf, ns, kappa, cant, bos, tgt, acc, res):
+    """buf (nblk, n_rows * B): block buffers (updated in place); res (N, 2, n_out) receives
+    the sums of the bins (bos: the bin of each station, -1 none) into their targets (tgt
+    (n_bins, n_targets): the outputs each bin is added to, -1 none), accumulated per block in
+    the thread's rows of acc (threads, n_out 2 B) (zeros)."""
     for ib in numba.prange(buf.shape[0]):
-        _block(buf[ib], ns, kappa, cant, bos, bins, ib * B)
+        t = numba.get_thread_id()
+        _block(buf[ib], ns, kappa, cant, bos, tgt, acc[t])
+        _unload(acc[t], res, ib * B)
 
 
 # --- any shape: m inputs of nsig signals, formed in the lane loop ----------------------
@@ -394,7 +357,7 @@ def _step_u(S, ns, m, nsig, s):
 
 
 @numba.njit(error_model="numpy")
-def _block_u(S, t_ns, t_m, t_nsig, sig, bos, bins, r0):
+def _block_u(S, t_ns, t_m, t_nsig, sig, bos, tgt, acc):
     """_block for any shape: ns, m, nsig are the dimensions of the (empty) tag arrays."""
     _prefer_wide_vectors()
     ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
@@ -407,20 +370,22 @@ def _block_u(S, t_ns, t_m, t_nsig, sig, bos, bins, r0):
         if b >= 0:
             if b != cur:
                 if cur >= 0:
-                    _flush(S, bins, r0, cur)
+                    _flush(S, acc, cur, tgt)
                 cur = b
             _powers(S)
     if cur >= 0:
-        _flush(S, bins, r0, cur)
+        _flush(S, acc, cur, tgt)
 
 
 @numba.njit(parallel=True, cache=True, error_model="numpy")
-def stream_blocks_u(buf, t_ns, t_m, t_nsig, sig, bos, bins):
+def stream_blocks_u(buf, t_ns, t_m, t_nsig, sig, bos, tgt, acc, res):
     """stream_blocks for m inputs of the signals sig (n_signals, K); the shape is in the types
     of three empty arrays of ns, m and n_signals dimensions (a parallel loop takes arrays and
     scalars, not tuples), so that each shape compiles to its own kernel."""
     for ib in numba.prange(buf.shape[0]):
-        _block_u(buf[ib], t_ns, t_m, t_nsig, sig, bos, bins, ib * B)
+        t = numba.get_thread_id()
+        _block_u(buf[ib], t_ns, t_m, t_nsig, sig, bos, tgt, acc[t])
+        _unload(acc[t], res, ib * B)
 
 
 def supports(co) -> bool:
@@ -450,9 +415,7 @@ def pack(co, signals, n_bins):
     cols += [co["h"][i, 0] for i in range(ns)] + [co["y0"][i] for i in range(ns)]
     cols += [co["Dt"][j] for j in range(1, m)] + [co["h"][i, j] for j in range(1, m) for i in range(ns)] + list(g[2:])
     assert len(cols) == n_rows(ns, m, nsig) and sig.shape[0] == nsig
-    bins = np.zeros((-(-n // B) * B, 2, n_bins))
-    bins.reshape(-1)[:: _PAGE // 8] = 0.0  # fault the (lazily zeroed) pages in here, in one thread:
-    return to_blocks(cols, n), sig, (ns, m, nsig), bins  # (in the parallel kernel: ~20x slower)
+    return to_blocks(cols, n), sig, (ns, m, nsig), zeros_faulted((-(-n // B) * B, 2, n_bins))
 
 
 def extremes(co, buf):
@@ -462,39 +425,37 @@ def extremes(co, buf):
     return np.stack([mx, W - mn], axis=1), np.stack([mn, W - mx], axis=1)
 
 
-def stream(co, signals, bin_of_step, n_bins):
-    """Bins of max(F, 0)^n (unscaled; a power per station), fmax, fmin on coefficients ``co``
-    of :func:`railslosh.engine.stream.stream_coefficients` and track signals (n_signals, K)."""
-    buf, sig, (ns, m, nsig), bins = pack(co, signals, n_bins)
+def zeros_faulted(shape) -> np.ndarray:
+    """np.zeros whose (lazily zeroed) pages are faulted in here, in one thread (in the
+    parallel kernel: ~20x slower)."""
+    z = np.zeros(shape)
+    z.reshape(-1)[:: _PAGE // 8] = 0.0
+    return z
+
+
+def stream(co, signals, bin_of_step, n_bins, targets=None, n_out=None):
+    """Sums of max(F, 0)^n (unscaled; a power per station), fmax, fmin on coefficients ``co``
+    of :func:`railslosh.engine.stream.stream_coefficients` and track signals (n_signals, K).
+
+    The stations of bin b (``bin_of_step``) are summed, and the sum is added to each output
+    ``targets[b, j] >= 0`` (default: output b, i.e. the bins themselves), in the kernel:
+    out (N, 2, n_out)."""
+    if targets is None:
+        targets, n_out = np.arange(n_bins, dtype=np.int64)[:, None], n_bins
+    tgt = np.ascontiguousarray(targets, dtype=np.int64)
+    if tgt.ndim != 2 or tgt.shape[0] != n_bins or (tgt.size and tgt.max() >= n_out):
+        raise ValueError(f"targets must be (n_bins = {n_bins}, n_targets) of outputs < {n_out}")
+    buf, sig, (ns, m, nsig), _ = pack(co, signals, 0)
+    n = co["y0"].shape[1]
+    acc = np.zeros((numba.get_num_threads(), int(n_out) * 2 * B))
+    res = np.empty((n, 2, int(n_out)))  # (every entry is written)
     old = numba.set_parallel_chunksize(1)  # dynamic scheduling, one block at a time: a core
     try:  # slowed by a neighbour (shared machine) does not hold up the other
         if m == 1 and nsig == 2:
-            stream_blocks(buf, ns, sig[0], sig[1], bin_of_step, bins)
+            stream_blocks(buf, ns, sig[0], sig[1], bin_of_step, tgt, acc, res)
         else:
             tags = (np.empty((0,) * d) for d in (ns, m, nsig))
-            stream_blocks_u(buf, *tags, sig, bin_of_step, bins)
+            stream_blocks_u(buf, *tags, sig, bin_of_step, tgt, acc, res)
     finally:
         numba.set_parallel_chunksize(old)
-    return bins[: co["y0"].shape[1]], *extremes(co, buf)
-
-
-def vector_width() -> int:
-    """Widest SIMD register (bits) in the compiled streaming kernels -- the narrower of the
-    fused one and the general one for the largest shape (4 states, 3 inputs, 6 signals): 512
-    with zmm, 256 with ymm, 128 otherwise.  Numba does not keep the assembly of cached code,
-    so this compiles uncached copies of the per-block kernels (seconds) and reads them."""
-    f8, i8, tail = types.float64[::1], types.int64, (types.int64[::1], types.float64[:, :, ::1], types.int64)
-    tags = tuple(types.Array(types.float64, d, "C") for d in (4, MAX_INPUTS, SIGNALS[-1]))
-    widths = []
-    for fn, sig in ((_block, (f8, i8, f8, f8) + tail), (_block_u, (f8, *tags, types.float64[:, ::1]) + tail)):
-        probe = numba.njit(error_model="numpy")(fn.py_func)
-        probe.compile(sig)
-        asm = "\n".join(probe.inspect_asm().values())
-        widths.append(512 if "%zmm" in asm else 256 if "%ymm" in asm else 128)
-    return min(widths)
-
-
-def cpu_has_avx512() -> bool:
-    import llvmlite.binding as llvm  # LLVM's host CPU features include AVX-512F
-
-    return "+avx512f" in llvm.get_host_cpu_features().flatten()
+    return res, *extremes(co, buf)

@@ -19,8 +19,8 @@ track's end):
    (rough irregular track) switches to a power per station for the rest of the track.
 
 numba's cache keys on this file's source only, but the kernels inline code of
-:mod:`~railslosh.engine.kernels`, :mod:`~railslosh.engine.constants` and
-:mod:`~railslosh.engine.localpoly`: ``DEPENDS`` is the hash of those three files, checked at
+:mod:`~railslosh.engine.kernels`, :mod:`~railslosh.engine.llvm`, :mod:`~railslosh.engine.constants`
+and :mod:`~railslosh.engine.localpoly`: ``DEPENDS`` is the hash of those four files, checked at
 import (caching is switched off, with a warning, when they changed; tests/engine asserts it is
 current -- after a change there, update it, which also renews this file's cache).
 """
@@ -35,29 +35,18 @@ import numba
 import numpy as np
 
 from railslosh.engine import kernels as kk
-from railslosh.engine.kernels import (
-    R_AH,
-    R_AL,
-    R_FR,
-    R_N,
-    R_W,
-    _fma,
-    _pow,
-    _prefer_wide_vectors,
-    _step2,
-    _step4,
-    _step_u,
-)
+from railslosh.engine.kernels import R_AH, R_AL, R_FR, R_N, R_W, _pow, _step2, _step4, _step_u
+from railslosh.engine.llvm import _fma, _prefer_wide_vectors
 from railslosh.engine.localpoly import DEGREE, PERIOD, coefficients, radius
 
-DEPENDS = "1c852218e8d369ee"
+DEPENDS = "c4065d9553b98dea"
 _HERE = Path(__file__).resolve().parent
 
 
 def depends() -> str:
-    """sha256 of the sources the kernels inline (kernels.py, constants.py, localpoly.py)."""
+    """sha256 of the sources the kernels inline (kernels, llvm, constants, localpoly)."""
     h = hashlib.sha256()
-    for name in ("kernels.py", "constants.py", "localpoly.py"):
+    for name in ("kernels.py", "llvm.py", "constants.py", "localpoly.py"):
         h.update((_HERE / name).read_bytes())
     return h.hexdigest()[:16]
 

@@ -66,7 +66,15 @@ from railslosh.engine.backend import BACKENDS, kernels, kernels_local, numba_ava
 from railslosh.engine.observer import observer_form
 from railslosh.engine.power import pow_constants, pow_numpy
 
-__all__ = ["BACKENDS", "POWERS", "forces", "numba_available", "stream", "stream_coefficients"]
+__all__ = [
+    "BACKENDS",
+    "POWERS",
+    "forces",
+    "numba_available",
+    "stream",
+    "stream_coefficients",
+    "sum_into_targets",
+]
 POWERS = ("local", "station")
 
 
@@ -169,6 +177,22 @@ def _stream_numpy(co, signals, bin_of_step, n_bins, forces=False):
     return bins, fmax, fmin
 
 
+def sum_into_targets(bins: np.ndarray, targets, n_out: int) -> np.ndarray:
+    """(..., n_bins) -> (..., n_out): out[..., t] = sum over (b, j) with targets[b, j] == t of
+    bins[..., b] (a sparse matrix product; the compiled kernel adds them as it goes)."""
+    from scipy.sparse import csr_matrix
+
+    tgt = np.asarray(targets, dtype=np.int64)
+    if tgt.ndim != 2 or tgt.shape[0] != bins.shape[-1] or (tgt.size and tgt.max() >= n_out):
+        raise ValueError(
+            f"targets must be (n_bins = {bins.shape[-1]}, n_targets) of outputs < {n_out}"
+        )
+    b, _ = np.nonzero(tgt >= 0)
+    M = csr_matrix((np.ones(b.size), (b, tgt[tgt >= 0])), shape=(tgt.shape[0], int(n_out)))
+    flat = bins.reshape(-1, bins.shape[-1])
+    return np.asarray(flat @ M).reshape(*bins.shape[:-1], int(n_out))
+
+
 def forces(system: System, disc: Discrete, x0, excitation) -> np.ndarray:
     """Right-rail forces (N, K) of the streaming formulation (numpy; tests and checks only:
     it allocates N x K)."""
@@ -190,6 +214,8 @@ def stream(
     backend: str = "auto",
     power: str = "station",
     info: dict | None = None,
+    targets=None,
+    n_out: int | None = None,
 ):
     """Streaming damage accumulation.
 
@@ -197,6 +223,12 @@ def stream(
     (max(F_k, 0) * scale)^exponent for the right (0) and left (1) rail; and ``fmax``,
     ``fmin`` (N, 2): the force extremes over all stations.  Memory: O(N x (n^2 + n_bins)),
     independent of the number of stations.
+
+    ``targets`` (n_bins, n_targets) int, with ``n_out``: instead of the bins, (N, 2, n_out)
+    sums of the bins into outputs, out[..., t] = sum of bins b with targets[b, j] == t (for
+    the damage, the segments each bin feeds, one per wheel: -1 where a wheel feeds none).  The
+    compiled per-station kernel adds them as it goes (no (N, 2, n_bins) array); the other
+    paths sum the bins afterwards.
 
     ``power``: how the compiled kernel sums the powers, ``"station"`` (a power per station, the
     default) or ``"local"`` (by periods, item 5 of the module docstring: ~12 % faster on smooth
@@ -220,9 +252,12 @@ def stream(
             info["periods"] = 2 * co["n"].size * kernels_local().n_periods(bin_of_step)
             info["fallback"] = int(fails.sum())
     elif numba and kernels().supports(co):
-        bins, fmax, fmin = kernels().stream(co, signals, bin_of_step, n_bins)
+        bins, fmax, fmin = kernels().stream(co, signals, bin_of_step, n_bins, targets, n_out)
+        targets = None  # summed into their targets in the kernel
     else:
         bins, fmax, fmin = _stream_numpy(co, signals, bin_of_step, n_bins)
+    if targets is not None:
+        bins = sum_into_targets(bins, targets, n_out)
     if info is not None:
         info["damage_power"] = used
     sc = co["sc"]

@@ -6,7 +6,6 @@ import json
 from collections.abc import Mapping, Sequence
 
 import numpy as np
-import scipy.stats
 import xarray as xr
 
 from railslosh.study.design import problem_of
@@ -54,6 +53,8 @@ def analyse(
     data, coords, kw = METHODS[method].analyse(prob, X, ys, done, n_base, second, analysis, **extra)
     out = xr.Dataset(data, coords={"output": done, "parameter": prob["names"], **coords})
     if method == "sobol":  # skewed outputs also get a moment-independent index
+        import scipy.stats  # (0.5 s to import: only where an analysis needs it)
+
         skew = {n: float(scipy.stats.skew(ys[n])) for n in done}
         out["skewness"] = (
             "output",
