@@ -70,6 +70,9 @@ field:
   threshold: 2.0       # relative segment damage whose exceedance probability is mapped
   ci_segments: 32      # segments with bootstrap CIs of their indices
 
+figures:
+  svg: false               # true: also an SVG (vector) copy beside each PNG of reports/default/
+
 chunk_size: 9216           # runs per simulate job (2 per track)
 
 paper:

@@ -30,6 +30,16 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "engine.json"
 DONE = re.compile(r"done in ([0-9.]+) s")
+STEPS = re.compile(r"\((\d+) runs x (\d+) stations x (\d+) cargos\)")
+
+
+def engine_steps(logs: Path) -> int:
+    """Run-station-cargo steps of the study's simulate jobs (from their logs)."""
+    total = 0
+    for log in logs.rglob("*.log"):
+        for m in STEPS.finditer(log.read_text(errors="replace")):
+            total += int(m.group(1)) * int(m.group(2)) * int(m.group(3))
+    return total
 
 
 def clear_numba_cache() -> int:
@@ -62,6 +72,12 @@ def targets(res: dict) -> dict:
     wall = res["study_wall_s"]
     body = res["study_job_seconds_total"]
     cores = res.get("cores", 2)
+    secs = res.get("study_job_seconds", {})
+    steps = res.get("study_engine_steps", 0)
+    # the engine's own share: its steps at the kernel's rate (ns per step on `cores` threads)
+    engine_wall = steps * eng * 1e-9
+    by_time = sorted(secs.items(), key=lambda kv: -kv[1])
+    rules = ", ".join(f"{k} {v:.0f}" for k, v in by_time if v >= 1)
     return {
         "engine_ns_per_sample_step": {
             "value": eng,
@@ -88,9 +104,11 @@ def targets(res: dict) -> dict:
             "value": wall,
             "target": 40,
             "met": wall <= 40,
-            "bound": f"{res['study_jobs']} jobs whose bodies take {body:.0f} s "
-            f"(study_job_seconds); the rest of {cores} x {wall:.0f} core-seconds is their "
-            "Python start-up and imports (2-3 s a job) and waiting",
+            "bound": f"{res['study_jobs']} jobs whose bodies take {body:.0f} core-s ({rules}; "
+            f"study_job_seconds), i.e. {body / cores:.0f} s on {cores} cores if nothing else "
+            f"ran; of it the engine's {steps:.2e} run-station-cargo steps are {engine_wall:.0f} s "
+            f"at {eng:.2f} ns; the rest of {cores} x {wall:.0f} core-seconds is Snakemake, the "
+            "jobs' start-up (~1 s each) and waiting for the other core",
         },
     }
 
@@ -99,6 +117,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--warm", action="store_true", help="keep the numba cache")
     ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument("--log", type=Path, help="also write Snakemake's output there")
     args = ap.parse_args(argv)
     cleared = 0 if args.warm else clear_numba_cache()
     snakemake = Path(sys.executable).with_name("snakemake")
@@ -117,16 +136,22 @@ def main(argv=None) -> int:
             return 1
         jobs = len(re.findall(r"^(?:local)?rule (?!all:)\w+:", proc.stdout + proc.stderr, re.M))
         secs = job_seconds(wd / "results" / "default" / "logs")
-        paper = wd / "reports" / "paper-reproduction.md"
+        steps = engine_steps(wd / "results" / "default" / "logs")
+        paper = (wd / "results" / "paper" / "paper.log").exists()
+        if paper:
+            secs["paper"] = job_seconds(wd / "results" / "paper").get("paper", 0.0)
+        if args.log:
+            args.log.write_text(proc.stdout + proc.stderr)
     res = json.loads(args.out.read_text()) if args.out.exists() else {}
     res.update(
         {
             "study_wall_s": round(wall, 1),
             "study_jobs": jobs,
             "study_cold_cache": not args.warm and cleared > 0,
-            "study_with_paper": paper.exists(),
+            "study_with_paper": paper,
             "study_job_seconds": secs,
             "study_job_seconds_total": round(sum(secs.values()), 1),
+            "study_engine_steps": steps,
         }
     )
     res["targets"] = targets(res)

@@ -397,10 +397,14 @@ def test_snakemake_yaml_syntax_error_in_config_yaml(tmp_path):
 
 def test_snakemake_repeated_key_in_configfile(tmp_path):
     cfg = workdir(tmp_path) / "study.yaml"
-    cfg.write_text((CONFIGS / "tiny.yaml").read_text() + "chunk_size: 8\n")
+    tiny = (CONFIGS / "tiny.yaml").read_text()
+    lines = tiny.splitlines()
+    first = 1 + next(i for i, line in enumerate(lines) if line.startswith("chunk_size:"))
+    cfg.write_text(tiny + "chunk_size: 8\n")
     proc = snakemake(tmp_path, "-n", configfile=cfg)
+    again = len(lines) + 1
     _assert_config_error(
-        proc, tmp_path, "study.yaml:21: key 'chunk_size' appears twice (also on line 19)"
+        proc, tmp_path, f"study.yaml:{again}: key 'chunk_size' appears twice (also on line {first})"
     )
 
 

@@ -457,3 +457,16 @@ def test_a_study_on_irregular_track(tmp_path):
         a.attrs = {k: v for k, v in a.attrs.items() if k not in drop}
         b.attrs = {k: v for k, v in b.attrs.items() if k not in drop}
         assert a.identical(b)
+
+
+def test_svg_copies_only_with_figures_svg(tmp_path):
+    """figures.svg (default false): the dry run of a fresh study plans PNGs only; with it,
+    an SVG beside each PNG (tiny.yaml, whose outputs the tests above check)."""
+    for svg in (False, True):
+        wd = workdir(tmp_path / str(svg))
+        cfg = tiny_config(figures={"svg": svg})
+        proc = snakemake(wd, "-n", configfile=write_config(wd, cfg))
+        assert proc.returncode == 0, proc.stderr[-3000:]
+        out = proc.stdout + proc.stderr
+        assert "paper-path-indices.png" in out
+        assert ("paper-path-indices.svg" in out) is svg

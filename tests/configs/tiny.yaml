@@ -17,4 +17,5 @@ outputs:
   - {quantity: hot_spot_ratio, transform: log}
   - {quantity: sloshing_effect_damped}
 chunk_size: 40
+figures: {svg: true}   # (the default is PNG only: the SVG path is tested here)
 paper: {enabled: false}

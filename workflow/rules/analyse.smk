@@ -63,7 +63,9 @@ rule figures:
             "along-track", "../report/along-track.rst", "Along the rail"
         ),
         svg=expand(
-            f"{REPORTS}/{NAME}/{{{{track}}}}-{{fig}}.svg", fig=FIGURES + FIELD_FIGURES
+            f"{REPORTS}/{NAME}/{{{{track}}}}-{{fig}}.{{ext}}",
+            fig=FIGURES + FIELD_FIGURES,
+            ext=FIGURE_FORMATS[1:],
         ),
     log:
         f"{LOGS}/figures/{{track}}.log",
@@ -74,6 +76,7 @@ rule figures:
         runtime=10,
     params:
         outputs=STUDY["outputs"],
+        svg=STUDY["figures"]["svg"],
     script:
         "../scripts/figures.py"
 
@@ -102,6 +105,7 @@ rule report:
     params:
         # the rest of the configuration comes from the files' provenance (sobol.nc)
         study=NAME,
+        svg=STUDY["figures"]["svg"],
         tracks=TRACKS,
         track_entries=STUDY["tracks"],
         irregularity=TRACK_IRREGULARITY,

@@ -51,9 +51,11 @@ TRACKS = study_config.track_names(STUDY)
 TRACK_IRREGULARITY = study_config.track_irregularities(STUDY)
 # (smooth, irregular) tracks that run the same file: the report sets them side by side
 SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
+# the figures' formats: PNG, and an SVG copy of each with figures.svg
+FIGURE_FORMATS = ["png", "svg"] if STUDY["figures"]["svg"] else ["png"]
 SCENARIO_FIGURES = [
     f"{REPORTS}/{NAME}/scenarios-liquid_damping.{ext}"
-    for ext in ("png", "svg")
+    for ext in FIGURE_FORMATS
     if SCENARIO_PAIRS
 ]
 N_RUNS = study_config.n_runs(STUDY)
@@ -135,7 +137,7 @@ def study_targets():
             f"{REPORTS}/{NAME}/{{track}}-{{fig}}.{{ext}}",
             track=TRACKS,
             fig=FIGURES + FIELD_FIGURES,
-            ext=["png", "svg"],
+            ext=FIGURE_FORMATS,
         ),
         *SCENARIO_FIGURES,
         f"{REPORTS}/{NAME}.md",

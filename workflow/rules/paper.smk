@@ -64,7 +64,7 @@ rule paper:
         f"{STUDY['results_dir']}/paper/paper.log",
     conda:
         "../envs/railslosh.yaml"
-    threads: 2
+    threads: 1
     resources:
         mem_mb=4000,
         runtime=30,

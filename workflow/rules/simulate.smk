@@ -72,7 +72,7 @@ rule simulate:
         f"{LOGS}/simulate/{{track}}/{{chunk}}.log",
     conda:
         "../envs/railslosh.yaml"
-    threads: 2
+    threads: 1
     resources:
         mem_mb=4000,
         runtime=20,

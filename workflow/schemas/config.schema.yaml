@@ -129,6 +129,13 @@ properties:
     properties:
       threshold: {type: number, exclusiveMinimum: 0, default: 2.0, description: "relative segment damage (over the static wheel load's) whose exceedance probability is mapped"}
       ci_segments: {type: [integer, "null"], minimum: 1, default: 32, description: "evenly spaced segments that get bootstrap CIs of their indices (null: all)"}
+  figures:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the study's figures (reports/<study>/)
+    properties:
+      svg: {type: boolean, default: false, description: "also an SVG (vector) copy beside each PNG, for publications (drawing it costs ~30 % of a figures job)"}
   outputs:
     type: array
     minItems: 1

@@ -1,9 +1,10 @@
-"""Rule `figures`: the figures of one track's study (PNG and SVG).
+"""Rule `figures`: the figures of one track's study (PNG, and SVG with figures.svg).
 
 By hand: python workflow/scripts/figures.py [--configfile FILE] [track=NAME]
 """
 
 from _helpers import Unreadable, job_name, mock_snakemake, read_netcdf, unreadable_error
+from railslosh.io.figures import vector_copies
 from railslosh.io.logs import job_log
 from railslosh.study.plots import (
     plot_convergence,
@@ -17,7 +18,8 @@ from railslosh.study.plots import (
 
 def main(snakemake):
     out = snakemake.output
-    with job_log(snakemake.log[0], job_name(snakemake)) as log:
+    svg = "svg" if snakemake.params.get("svg", True) else None
+    with job_log(snakemake.log[0], job_name(snakemake)) as log, vector_copies(svg):
         try:
             ind = read_netcdf(snakemake.input.sobol)
             field = read_netcdf(snakemake.input.field)
@@ -32,7 +34,7 @@ def main(snakemake):
             plot_profiles(runs, out.profiles)
             plot_validity(runs.drop_vars("damage_profile", errors="ignore"), ind, out.validity)
         _field_figures(field, out)
-        log.info("wrote %s", ", ".join(out))
+        log.info("wrote %s", ", ".join(out))  # (out: with figures.svg, the SVGs too)
 
 
 def _field_figures(field, out):

@@ -10,6 +10,7 @@ import json
 from pathlib import Path
 
 from _helpers import Unreadable, job_name, mock_snakemake, provenance, read_netcdf, unreadable_error
+from railslosh.io.figures import vector_copies
 from railslosh.io.logs import job_log
 from railslosh.study.report import write_report
 from railslosh.study.scenarios import irregularity_label
@@ -31,7 +32,8 @@ ORDER = [
 
 def main(snakemake):
     p, inp = snakemake.params, snakemake.input
-    with job_log(snakemake.log[0], job_name(snakemake)) as log:
+    svg = "svg" if p.get("svg", True) else None
+    with job_log(snakemake.log[0], job_name(snakemake)) as log, vector_copies(svg):
         try:
             first = read_netcdf(inp.sobol[0])
         except Unreadable as exc:

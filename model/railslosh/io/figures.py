@@ -3,9 +3,26 @@
 from __future__ import annotations
 
 import warnings
+from contextlib import contextmanager
+from contextvars import ContextVar
 from pathlib import Path
 
 from railslosh.io.atomic import atomic_path
+
+_VECTOR: ContextVar[str | None] = ContextVar("railslosh_vector_copy", default="svg")
+_DEFAULT = object()
+
+
+@contextmanager
+def vector_copies(fmt: str | None):
+    """Within the block, :func:`save_figure` writes a vector copy in ``fmt`` (``"svg"``, the
+    default outside any block) or none (``None``) beside each figure that does not ask
+    otherwise (the study's ``figures.svg``: drawing the SVGs costs ~30 % of a figures job)."""
+    token = _VECTOR.set(fmt)
+    try:
+        yield
+    finally:
+        _VECTOR.reset(token)
 
 
 def pyplot():
@@ -17,9 +34,12 @@ def pyplot():
     return plt
 
 
-def save_figure(fig, path, *, vector: str | None = "svg", dpi: int = 130) -> list[Path]:
+def save_figure(fig, path, *, vector=_DEFAULT, dpi: int = 130) -> list[Path]:
     """Save ``fig`` to ``path`` (format from its suffix) and, if ``vector``, a vector copy
-    beside it with that suffix; each written atomically."""
+    beside it with that suffix (default: that of :func:`vector_copies`, SVG outside it);
+    each written atomically."""
+    if vector is _DEFAULT:
+        vector = _VECTOR.get()
     plt = pyplot()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -236,7 +236,8 @@ def plot_map(
     title: str = "",
 ):
     """Plan-view map coloured by ``value`` (default the 95 % relative segment damage);
-    the k most probable hot spots labelled with station and probability.  PNG + SVG."""
+    the k most probable hot spots labelled with station and probability.  PNG (+ SVG: see
+    :func:`railslosh.io.figures.vector_copies`)."""
     from matplotlib.collections import LineCollection
 
     plt = pyplot()

@@ -87,9 +87,10 @@ def run_chunk(
     # on a smooth track the irregularity factors have no effect (a study may sample them
     # for its irregular tracks): their indices there are zero
     keys = list(zip(*columns.values(), strict=True)) if columns else [()] * n
-    parts = []
+    parts, where = [], []
     for key in dict.fromkeys(keys):
         idx = np.flatnonzero([k == key for k in keys])
+        where.append(idx)
         choice = dict(zip(columns, key, strict=True))
         trk = track
         if irregularity:
@@ -108,8 +109,7 @@ def run_chunk(
         parts.append(part.assign_coords(run=sub["run"].values[idx]))
     if len(parts) == 1:
         return parts[0]
-    res = _concat_runs(parts, "drop_conflicts")
-    res = res.sortby("run")
+    res = place_runs(parts, where, n)  # (= concat, then sortby run: one pass, no copies)
     for key in columns:
         res.attrs[key] = "per run"
     return res
@@ -216,6 +216,44 @@ def _run(
     )
     res.update(more)  # one merge
     return res
+
+
+def _same(a, b) -> bool:
+    try:
+        return bool(np.array_equal(a, b)) if isinstance(a, np.ndarray) else bool(a == b)
+    except (TypeError, ValueError):
+        return False
+
+
+def _common_attrs(dicts) -> dict:
+    """The items every dict has with the same value (xarray's ``drop_conflicts``)."""
+    first, *rest = dicts
+    return {k: v for k, v in first.items() if all(k in d and _same(v, d[k]) for d in rest)}
+
+
+def place_runs(parts, where, n: int) -> xr.Dataset:
+    """The groups' Datasets of one chunk in the chunk's run order: part i holds the runs at
+    positions ``where[i]`` of 0..n-1.  The same Dataset as ``xr.concat`` along run
+    (variables without ``run`` from the first part, conflicting attributes dropped) followed
+    by ``sortby("run")`` for runs in ascending order, written in one pass."""
+    first = parts[0]
+    variables = {}
+    for name, var in first.variables.items():
+        if "run" not in var.dims:
+            variables[name] = var
+            continue
+        ax = var.dims.index("run")
+        values = [p.variables[name].values for p in parts]
+        shape = list(var.shape)
+        shape[ax] = n
+        out = np.empty(shape, dtype=np.result_type(*values))
+        for idx, v in zip(where, values, strict=True):
+            np.moveaxis(out, ax, 0)[idx] = np.moveaxis(v, ax, 0)
+        attrs = _common_attrs([p.variables[name].attrs for p in parts])
+        variables[name] = xr.Variable(var.dims, out, attrs, encoding=var.encoding)
+    coords = {k: variables[k] for k in first.coords}
+    data = {k: variables[k] for k in first.data_vars}
+    return xr.Dataset(data, coords=coords, attrs=_common_attrs([p.attrs for p in parts]))
 
 
 def _concat_runs(parts, combine_attrs: str) -> xr.Dataset:
