@@ -8,9 +8,9 @@ recursions of many runs advance in SIMD lock-step (throughput-, not latency-boun
 blocks run in parallel (``prange``).  Per station: one loop over the lanes for forces,
 extremes and the state update (plain multiply-adds in the numpy fallback's order, so
 forces are bit-identical), then one loop over 2 x lanes (right, left) for the powers, whose
-sums are added, at each change of bin, to the bin's targets (the segments it feeds, one per
-wheel) in the thread's accumulator rows, which go to the runs' rows of the result at the end of
-a block -- no (runs, bins) array.
+sums go, at each change of bin, into the block's bins (the thread's scratch), which are summed
+into their targets (the segments each bin feeds, one per wheel) in the runs' rows of the result
+at the end of the block -- no (runs, bins) array.
 One input of two signals (the lateral acceleration from curvature and cant) has its own
 kernel (:func:`stream_blocks`); every other shape -- 1 to 3 inputs u_j = sum_c g_jc s_c of
 2 to 6 signals -- :func:`stream_blocks_u`, compiled (once, cached) per shape, so that all
@@ -172,32 +172,31 @@ def _powers(S):
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _flush(S, acc, b, tgt):
-    """acc[(t, rail, l)] += the block's sums for each target t = tgt[b, j] >= 0 of bin b (the
-    segments that bin b feeds, one per wheel); the sums = 0 (acc: the thread's (n_out, 2, B)
-    rows, lanes last, so that a flush adds contiguous lanes)."""
-    for j in range(tgt.shape[1]):
-        t = tgt[b, j]
-        if t >= 0:
-            for l in range(B):  # noqa: E741 (lane)
-                acc[(2 * t) * B + l] += S[R_ACCR * B + l]
-                acc[(2 * t + 1) * B + l] += S[R_ACCL * B + l]
+def _flush(S, bins, r0, b):
+    """bins[r0 + l, rail, b] += acc; acc = 0 (lanes l of the block starting at run r0)."""
+    for l in range(B):  # noqa: E741 (lane)
+        bins[r0 + l, 0, b] += S[R_ACCR * B + l]
+        bins[r0 + l, 1, b] += S[R_ACCL * B + l]
     for j in range(2 * B):
         S[R_ACCR * B + j] = 0.0
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _unload(acc, res, r0):
-    """res[r0 + l, rail, t] = acc[(t, rail, l)] for the block's lanes l (the rows written stay
-    in cache across t); acc = 0."""
+def _reduce(bins, tgt, res, r0):
+    """res[r0 + l, rail, t] += bins[l, rail, b] for every target t = tgt[b, j] >= 0 of bin b
+    (the segments that bin b feeds, one per wheel), and bins = 0: the block's bins (the
+    thread's scratch) summed into its runs' rows (contiguous per run and rail)."""
     nl = res.shape[0] - r0
     nl = B if nl > B else nl
-    for t in range(res.shape[2]):
+    for l in range(nl):  # noqa: E741 (lane)
         for rail in range(2):
-            for l in range(nl):  # noqa: E741 (lane)
-                res[r0 + l, rail, t] = acc[(2 * t + rail) * B + l]
-    for j in range(acc.shape[0]):
-        acc[j] = 0.0
+            for b in range(bins.shape[2]):
+                v = bins[l, rail, b]
+                for j in range(tgt.shape[1]):
+                    t = tgt[b, j]
+                    if t >= 0:
+                        res[r0 + l, rail, t] += v
+    bins[:] = 0.0
 
 
 @numba.njit(inline="always", error_model="numpy")
@@ -253,7 +252,7 @@ def _step2(S, kap, ct):
 
 
 @numba.njit(error_model="numpy")
-def _block(S, ns, kappa, cant, bos, tgt, acc):
+def _block(S, ns, kappa, cant, bos, bins, r0):
     _prefer_wide_vectors()
     cur = -1
     for k in range(kappa.shape[0]):
@@ -265,23 +264,23 @@ def _block(S, ns, kappa, cant, bos, tgt, acc):
         if b >= 0:
             if b != cur:
                 if cur >= 0:
-                    _flush(S, acc, cur, tgt)
+                    _flush(S, bins, r0, cur)
                 cur = b
             _powers(S)
     if cur >= 0:
-        _flush(S, acc, cur, tgt)
+        _flush(S, bins, r0, cur)
 
 
 @numba.njit(parallel=True, cache=True, error_model="numpy")
-def stream_blocks(buf, ns, kappa, cant, bos, tgt, acc, res):
-    """buf (nblk, n_rows * B): block buffers (updated in place); res (N, 2, n_out) receives
-    the sums of the bins (bos: the bin of each station, -1 none) into their targets (tgt
-    (n_bins, n_targets): the outputs each bin is added to, -1 none), accumulated per block in
-    the thread's rows of acc (threads, n_out 2 B) (zeros)."""
+def stream_blocks(buf, ns, kappa, cant, bos, tgt, scratch, res):
+    """buf (nblk, n_rows * B): block buffers (updated in place); res (N, 2, n_out) (zeros)
+    receives the sums of the bins (bos: the bin of each station, -1 none) into their targets
+    (tgt (n_bins, n_targets): the outputs each bin is added to, -1 none); a block's bins are
+    summed in the thread's scratch (threads, B, 2, n_bins) (zeros)."""
     for ib in numba.prange(buf.shape[0]):
         t = numba.get_thread_id()
-        _block(buf[ib], ns, kappa, cant, bos, tgt, acc[t])
-        _unload(acc[t], res, ib * B)
+        _block(buf[ib], ns, kappa, cant, bos, scratch[t], 0)
+        _reduce(scratch[t], tgt, res, ib * B)
 
 
 # --- any shape: m inputs of nsig signals, formed in the lane loop ----------------------
@@ -357,7 +356,7 @@ def _step_u(S, ns, m, nsig, s):
 
 
 @numba.njit(error_model="numpy")
-def _block_u(S, t_ns, t_m, t_nsig, sig, bos, tgt, acc):
+def _block_u(S, t_ns, t_m, t_nsig, sig, bos, bins, r0):
     """_block for any shape: ns, m, nsig are the dimensions of the (empty) tag arrays."""
     _prefer_wide_vectors()
     ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
@@ -370,22 +369,22 @@ def _block_u(S, t_ns, t_m, t_nsig, sig, bos, tgt, acc):
         if b >= 0:
             if b != cur:
                 if cur >= 0:
-                    _flush(S, acc, cur, tgt)
+                    _flush(S, bins, r0, cur)
                 cur = b
             _powers(S)
     if cur >= 0:
-        _flush(S, acc, cur, tgt)
+        _flush(S, bins, r0, cur)
 
 
 @numba.njit(parallel=True, cache=True, error_model="numpy")
-def stream_blocks_u(buf, t_ns, t_m, t_nsig, sig, bos, tgt, acc, res):
+def stream_blocks_u(buf, t_ns, t_m, t_nsig, sig, bos, tgt, scratch, res):
     """stream_blocks for m inputs of the signals sig (n_signals, K); the shape is in the types
     of three empty arrays of ns, m and n_signals dimensions (a parallel loop takes arrays and
     scalars, not tuples), so that each shape compiles to its own kernel."""
     for ib in numba.prange(buf.shape[0]):
         t = numba.get_thread_id()
-        _block_u(buf[ib], t_ns, t_m, t_nsig, sig, bos, tgt, acc[t])
-        _unload(acc[t], res, ib * B)
+        _block_u(buf[ib], t_ns, t_m, t_nsig, sig, bos, scratch[t], 0)
+        _reduce(scratch[t], tgt, res, ib * B)
 
 
 def supports(co) -> bool:
@@ -447,15 +446,15 @@ def stream(co, signals, bin_of_step, n_bins, targets=None, n_out=None):
         raise ValueError(f"targets must be (n_bins = {n_bins}, n_targets) of outputs < {n_out}")
     buf, sig, (ns, m, nsig), _ = pack(co, signals, 0)
     n = co["y0"].shape[1]
-    acc = np.zeros((numba.get_num_threads(), int(n_out) * 2 * B))
-    res = np.empty((n, 2, int(n_out)))  # (every entry is written)
+    scratch = np.zeros((numba.get_num_threads(), B, 2, n_bins))
+    res = zeros_faulted((n, 2, int(n_out)))  # (faulted in here: in the kernel ~20x slower)
     old = numba.set_parallel_chunksize(1)  # dynamic scheduling, one block at a time: a core
     try:  # slowed by a neighbour (shared machine) does not hold up the other
         if m == 1 and nsig == 2:
-            stream_blocks(buf, ns, sig[0], sig[1], bin_of_step, tgt, acc, res)
+            stream_blocks(buf, ns, sig[0], sig[1], bin_of_step, tgt, scratch, res)
         else:
             tags = (np.empty((0,) * d) for d in (ns, m, nsig))
-            stream_blocks_u(buf, *tags, sig, bin_of_step, tgt, acc, res)
+            stream_blocks_u(buf, *tags, sig, bin_of_step, tgt, scratch, res)
     finally:
         numba.set_parallel_chunksize(old)
     return res, *extremes(co, buf)

@@ -39,7 +39,7 @@ from railslosh.engine.kernels import R_AH, R_AL, R_FR, R_N, R_W, _pow, _step2, _
 from railslosh.engine.llvm import _fma, _prefer_wide_vectors
 from railslosh.engine.localpoly import DEGREE, PERIOD, coefficients, radius
 
-DEPENDS = "c4065d9553b98dea"
+DEPENDS = "cbe656617894a986"
 _HERE = Path(__file__).resolve().parent
 
 

@@ -16,7 +16,7 @@ def vector_width() -> int:
     with zmm, 256 with ymm, 128 otherwise.  Numba does not keep the assembly of cached code,
     so this compiles uncached copies of the per-block kernels (seconds) and reads them."""
     f8, i8 = types.float64[::1], types.int64
-    tail = (types.int64[::1], types.int64[:, ::1], f8)  # bos, tgt, acc
+    tail = (types.int64[::1], types.float64[:, :, ::1], types.int64)  # bos, bins, r0
     tags = tuple(types.Array(types.float64, d, "C") for d in (4, MAX_INPUTS, SIGNALS[-1]))
     widths = []
     shapes = (
