@@ -143,17 +143,25 @@ def main(argv=None) -> int:
         if args.log:
             args.log.write_text(proc.stdout + proc.stderr)
     res = json.loads(args.out.read_text()) if args.out.exists() else {}
-    res.update(
-        {
-            "study_wall_s": round(wall, 1),
-            "study_jobs": jobs,
-            "study_cold_cache": not args.warm and cleared > 0,
-            "study_with_paper": paper,
-            "study_job_seconds": secs,
-            "study_job_seconds_total": round(sum(secs.values()), 1),
-            "study_engine_steps": steps,
-        }
-    )
+    if args.warm and res.get("study_cold_cache"):  # keep the cold run (the target's case)
+        res.update(
+            {
+                "study_wall_s_warm": round(wall, 1),
+                "study_job_seconds_warm": secs,
+            }
+        )
+    else:
+        res.update(
+            {
+                "study_wall_s": round(wall, 1),
+                "study_jobs": jobs,
+                "study_cold_cache": not args.warm and cleared > 0,
+                "study_with_paper": paper,
+                "study_job_seconds": secs,
+                "study_job_seconds_total": round(sum(secs.values()), 1),
+                "study_engine_steps": steps,
+            }
+        )
     res["targets"] = targets(res)
     tmp = args.out.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(res, indent=2) + "\n")

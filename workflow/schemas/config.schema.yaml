@@ -135,7 +135,7 @@ properties:
     default: {}
     description: the study's figures (reports/<study>/)
     properties:
-      svg: {type: boolean, default: false, description: "also an SVG (vector) copy beside each PNG, for publications (drawing it costs ~30 % of a figures job)"}
+      svg: {type: boolean, default: false, description: "also an SVG (vector) copy beside each PNG, for publications (drawing it costs ~20 % of a figures job)"}
   outputs:
     type: array
     minItems: 1

@@ -54,6 +54,9 @@ def _by_hand():
 if __name__ == "__main__":
     if "snakemake" in globals():
         sm = snakemake  # noqa: F821
+        import numba  # the job's threads (1: it runs beside a simulate job)
+
+        numba.set_num_threads(max(1, min(int(sm.threads), numba.config.NUMBA_NUM_THREADS)))
         main(
             sm.input.track,
             sm.output.table,

@@ -17,7 +17,7 @@ _DEFAULT = object()
 def vector_copies(fmt: str | None):
     """Within the block, :func:`save_figure` writes a vector copy in ``fmt`` (``"svg"``, the
     default outside any block) or none (``None``) beside each figure that does not ask
-    otherwise (the study's ``figures.svg``: drawing the SVGs costs ~30 % of a figures job)."""
+    otherwise (the study's ``figures.svg``: drawing the SVGs costs ~20 % of a figures job)."""
     token = _VECTOR.set(fmt)
     try:
         yield
