@@ -725,13 +725,11 @@ def chunk_stages(track, params, speed, expo, repeat=5):
     saved = (
         dbatch.prepare_batch,
         dbatch.stream,
-        SegmentPlan.segments_from_bins,
         dict(outputs.OUTPUTS),
     )
     dbatch.prepare_batch = timed_stage("setup", saved[0])
     dbatch.stream = timed_stage("engine", saved[1])
-    SegmentPlan.segments_from_bins = timed_stage("segments", saved[2])
-    for name, spec in saved[3].items():  # every measure, the sloshing cargo's and the
+    for name, spec in saved[2].items():  # every measure, the sloshing cargo's and the
         if spec.kind == "measure":  # references' (computed when a comparison asks)
             outputs.OUTPUTS[name] = dataclasses.replace(
                 spec, compute=timed_stage("measures", spec.compute)
@@ -747,10 +745,12 @@ def chunk_stages(track, params, speed, expo, repeat=5):
             if best is None or total < best[0]:
                 best = (total, dict(spent))
     finally:
-        dbatch.prepare_batch, dbatch.stream, SegmentPlan.segments_from_bins = saved[:3]
+        dbatch.prepare_batch, dbatch.stream = saved[:2]
         outputs.OUTPUTS.clear()
-        outputs.OUTPUTS.update(saved[3])
+        outputs.OUTPUTS.update(saved[2])
     total, spent = best
+    # (the segment sums are in the engine's kernel since 2026-12-15: no pass of their own, the
+    # key kept for comparison with the earlier results)
     stages = {k: spent.get(k, 0.0) for k in ("setup", "engine", "segments", "measures")}
     stages["other"] = total - sum(stages.values())
     return total, stages

@@ -107,6 +107,13 @@ def mock_snakemake(rule: str, *, configfiles=None, argv=None, **wildcards):
     return smk
 
 
+def use_job_threads(snakemake) -> None:
+    """The compiled kernels use the job's threads (at most numba's)."""
+    import numba
+
+    numba.set_num_threads(max(1, min(int(snakemake.threads), numba.config.NUMBA_NUM_THREADS)))
+
+
 def job_name(snakemake) -> str:
     """``gather paper-path`` etc.: the rule and its wildcard values."""
     return " ".join([snakemake.rule, *map(str, dict(snakemake.wildcards.items()).values())])

@@ -18,7 +18,7 @@ from railslosh.study.plots import (
 
 def main(snakemake):
     out = snakemake.output
-    svg = "svg" if snakemake.params.get("svg", True) else None
+    svg = "svg" if snakemake.params.svg else None
     with job_log(snakemake.log[0], job_name(snakemake)) as log, vector_copies(svg):
         try:
             ind = read_netcdf(snakemake.input.sobol)

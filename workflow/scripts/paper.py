@@ -6,7 +6,7 @@ By hand: python workflow/scripts/paper.py [--coarse] [--configfile FILE]  (the r
 
 import argparse
 
-from _helpers import mock_snakemake
+from _helpers import mock_snakemake, use_job_threads
 from railslosh.io.logs import job_log
 from railslosh.paper import reproduce
 
@@ -54,9 +54,7 @@ def _by_hand():
 if __name__ == "__main__":
     if "snakemake" in globals():
         sm = snakemake  # noqa: F821
-        import numba  # the job's threads (1: it runs beside a simulate job)
-
-        numba.set_num_threads(max(1, min(int(sm.threads), numba.config.NUMBA_NUM_THREADS)))
+        use_job_threads(sm)  # (1: it runs beside a simulate job)
         main(
             sm.input.track,
             sm.output.table,

@@ -32,7 +32,7 @@ ORDER = [
 
 def main(snakemake):
     p, inp = snakemake.params, snakemake.input
-    svg = "svg" if p.get("svg", True) else None
+    svg = "svg" if p.svg else None
     with job_log(snakemake.log[0], job_name(snakemake)) as log, vector_copies(svg):
         try:
             first = read_netcdf(inp.sobol[0])

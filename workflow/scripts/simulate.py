@@ -19,6 +19,7 @@ from _helpers import (  # noqa: E402
     provenance,
     read_netcdf,
     unreadable_error,
+    use_job_threads,
 )
 from railslosh.errors import UserError  # noqa: E402
 from railslosh.io.logs import job_log  # noqa: E402
@@ -36,9 +37,7 @@ def main(snakemake):
                 os.environ["SLURM_JOB_ID"],
                 os.environ.get("SLURMD_NODENAME", "?"),
             )
-        import numba
-
-        numba.set_num_threads(max(1, min(int(snakemake.threads), numba.config.NUMBA_NUM_THREADS)))
+        use_job_threads(snakemake)
         try:
             samples = read_netcdf(snakemake.input.design)  # this chunk's rows of the design
             read_netcdf(snakemake.input.track)  # readable?
