@@ -207,11 +207,18 @@ def test_ci_subsample_is_deterministic_and_exact():
     sel = ci_selection(30, 4)
     assert sel.tolist() == [0, 10, 19, 29]
     assert sub["ci_computed"].values.sum() == 4
-    np.testing.assert_array_equal(
-        sub["S1_conf"].isel(segment=sel), full["S1_conf"].isel(segment=sel)
+    # the subset and the whole are different array operations: numpy may sum them in
+    # another order (it does on AVX2 and AVX-512), so equal to a few units of rounding
+    rtol = 32 * np.finfo(float).eps
+    np.testing.assert_allclose(
+        sub["S1_conf"].isel(segment=sel), full["S1_conf"].isel(segment=sel), rtol=rtol, atol=0
     )
     assert np.isnan(sub["ST_conf"].isel(segment=1)).all()
-    np.testing.assert_array_equal(sub["S1_agg_conf"], full["S1_agg_conf"])  # always all segments
+    # always all segments
+    np.testing.assert_allclose(sub["S1_agg_conf"], full["S1_agg_conf"], rtol=rtol, atol=0)
+    # deterministic: the same call twice is the same computation, bit for bit
+    again = field_indices(runs, prob, num_resamples=50, seed=9, ci_segments=4)
+    np.testing.assert_array_equal(again["S1_conf"], sub["S1_conf"])
 
 
 def test_aggregated_index_closed_form_and_analytic_value():
