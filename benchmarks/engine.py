@@ -689,7 +689,7 @@ def chunked(track, n_runs, chunk):
 
 
 def chunk_stages(track, params, speed, expo, repeat=5):
-    """A whole study chunk (``railslosh.study.runner.run_chunk``: set-up, engine, segment
+    """A whole study chunk (``railslosh.study.design.runner.run_chunk``: set-up, engine, segment
     sums, measures of the sloshing and both reference cargoes, the Dataset) timed by stage
     with wrappers around the stage functions; the repetition with the shortest total.
 
@@ -699,7 +699,7 @@ def chunk_stages(track, params, speed, expo, repeat=5):
     import xarray as xr
     from railslosh.damage import batch as dbatch
     from railslosh.quantities import outputs
-    from railslosh.study.runner import run_chunk
+    from railslosh.study.design.runner import run_chunk
 
     n = speed.size
     samples = xr.Dataset(

@@ -82,7 +82,15 @@ def snakemake(wd: Path, *args, configfile=None, timeout=600, env=None, **popen):
 
 
 #: what building the DAG must not import (the DAG is parsed for every run and every cluster job)
-HEAVY_MODULES = ("xarray", "netCDF4", "matplotlib", "numba", "SALib", "railslosh.study.core")
+HEAVY_MODULES = (
+    "xarray",
+    "netCDF4",
+    "matplotlib",
+    "numba",
+    "SALib",
+    "railslosh.study.design",
+    "railslosh.study.analysis",
+)
 
 
 def dag_imports(wd: Path, *args) -> set[str]:

@@ -319,8 +319,8 @@ def test_good_configurations_resolve_with_the_defaults():
 
 
 def test_design_sizes_agree_with_the_library():
-    from railslosh.study.core import n_chunks as core_chunks
-    from railslosh.study.core import n_runs_of, problem
+    from railslosh.study.design import n_chunks as core_chunks
+    from railslosh.study.design import n_runs_of, problem
 
     for sampling in (
         {"method": "sobol", "n": 16},

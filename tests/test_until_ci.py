@@ -98,7 +98,8 @@ def test_a_level_is_the_analysis_of_the_first_runs(until_ci_study):
     """Independently of the workflow's levels: the library's analysis of the first 32 (k + 2)
     runs of the study's runs.nc (n = 64), with the design of n = 32, gives the stored indices
     of the level n = 32, and the runs of n = 32 are the first runs of n = 64."""
-    from railslosh.study.core import analyse, problem, sample_dataset
+    from railslosh.study.analysis import analyse
+    from railslosh.study.design import problem, sample_dataset
 
     cfg = load_config("until-ci")
     res = until_ci_study / RES
@@ -139,7 +140,7 @@ def test_a_plain_rerun_does_nothing_and_an_interrupted_one_continues(until_ci_st
 @pytest.mark.slow
 def test_building_the_dag_of_a_stopped_study_imports_nothing_heavy(until_ci_study):
     imported = dag_imports(until_ci_study, "--configfile", str(UNTIL))
-    assert "railslosh.study.config_sampling" in imported
+    assert "railslosh.study.config.sampling" in imported
     for heavy in HEAVY_MODULES:
         assert heavy not in imported, heavy
 
@@ -147,7 +148,7 @@ def test_building_the_dag_of_a_stopped_study_imports_nothing_heavy(until_ci_stud
 def test_levels_and_chunks():
     """Without until_ci one level and the chunks of the design; with it the chunks of max_n,
     a level held by the first ones."""
-    from railslosh.study.config_sampling import chunk_ranges, level_chunks, levels
+    from railslosh.study.config.sampling import chunk_ranges, level_chunks, levels
 
     plain = {"sampling": {"method": "sobol", "n": 16}, "parameters": dict.fromkeys("abcd")}
     plain["chunk_size"] = 40

@@ -404,7 +404,7 @@ def test_along_the_rail_field_maps_and_geojson(tiny_study, tmp_path):
 def test_raising_n_reuses_every_chunk_and_runs_only_the_new_ones(tiny_study, tmp_path):
     """The Sobol design of 2N starts with the design of N: doubling sampling.n plans only the
     new chunks (and what follows them), and the reused chunks hold the same runs."""
-    from railslosh.study.core import design, problem
+    from railslosh.study.design import design, problem
 
     cfg = tiny_config(sampling={"method": "sobol", "n": 32, "seed": 5})
     prob = problem(cfg["parameters"])

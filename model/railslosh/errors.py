@@ -17,3 +17,7 @@ class ParameterError(UserError):
 
 class TrackError(UserError):
     """A track file or track definition is malformed."""
+
+
+class StudyError(UserError):
+    """A study configuration or design that cannot be run or analysed."""

@@ -9,7 +9,9 @@ import pytest
 import xarray as xr
 import yaml
 from railslosh.quantities import inputs, outputs
-from railslosh.study import core as study
+from railslosh.study import analysis as study_analysis
+from railslosh.study import design
+from railslosh.study.methods import sobol
 from railslosh.track.geometry import track_from_arrays
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -24,13 +26,13 @@ def test_schema_output_enum_is_the_registry():
 def test_schema_defaults_are_the_librarys():
     props = SCHEMA["properties"]
     analysis = {k: v["default"] for k, v in props["analysis"]["properties"].items()}
-    assert analysis == study.ANALYSIS_DEFAULTS
+    assert analysis == study_analysis.ANALYSIS_DEFAULTS
     model = {
         k: v["default"]
         for k, v in props["model"]["properties"].items()
-        if k in study.MODEL_DEFAULTS
+        if k in design.MODEL_DEFAULTS
     }
-    assert model == study.MODEL_DEFAULTS
+    assert model == design.MODEL_DEFAULTS
 
 
 def test_one_entry_per_input_with_default_in_range():
@@ -62,14 +64,14 @@ def test_a_registered_quantity_is_validated_computed_and_written(toy_quantity, t
     station = np.arange(0.0, 600.5, 0.5)
     kappa = np.interp(station, [0, 100, 200, 400, 500, 600], [0, 0, 1 / 300, 1 / 300, 0, 0])
     track = track_from_arrays(station, kappa, None, name="toy", ds=0.5)
-    prob = study.problem(
+    prob = design.problem(
         {
             "fill_level": {"distribution": "uniform", "low": 0.3, "high": 0.8},
             "speed_kmh": {"distribution": "uniform", "low": 30, "high": 60},
         }
     )
-    samples = study.sample_dataset(prob, {"method": "sobol", "n": 8, "seed": 3})
-    runs = study.run_chunk(track, samples, 0, samples.sizes["run"])
+    samples = design.sample_dataset(prob, {"method": "sobol", "n": 8, "seed": 3})
+    runs = design.run_chunk(track, samples, 0, samples.sizes["run"])
     # computed: the mean over the segments of the profile, over the static damage
     assert runs["toy_mean_ratio"].attrs["long_name"].startswith("mean segment damage")
     prof = runs["damage_profile"]
@@ -77,11 +79,13 @@ def test_a_registered_quantity_is_validated_computed_and_written(toy_quantity, t
     np.testing.assert_allclose(runs["toy_mean_ratio"], prof.mean("segment") / static, rtol=1e-12)
     # validated: a study can ask for it, and it gets indices
     spec = {"quantity": "toy_mean_ratio", "rail": "left"}
-    assert "toy_mean_ratio" in study.quantities()
-    ind = study.analyse(runs, samples, [spec], {"num_resamples": 20, "convergence_resamples": 10})
+    assert "toy_mean_ratio" in design.quantities()
+    ind = study_analysis.analyse(
+        runs, samples, [spec], {"num_resamples": 20, "convergence_resamples": 10}
+    )
     assert np.all(np.isfinite(ind["ST"].values))
-    with pytest.raises(study.StudyError, match="not one of"):
-        study.output_values(runs, {"quantity": "toy_typo"})
+    with pytest.raises(design.StudyError, match="not one of"):
+        design.output_values(runs, {"quantity": "toy_typo"})
     # written: runs.nc carries it with its attributes
     write_netcdf(runs, tmp_path / "runs.nc")
     with xr.open_dataset(tmp_path / "runs.nc") as back:
@@ -94,6 +98,6 @@ def test_seed_zero_gives_reproducible_intervals():
     rng = np.random.default_rng(0)
     prob = {"num_vars": 3, "names": ["a", "b", "c"], "bounds": [[0, 1]] * 3}
     y = rng.normal(size=64 * 5)
-    a = study.sobol_indices(prob, y, second_order=False, num_resamples=50, seed=0)
-    b = study.sobol_indices(prob, y, second_order=False, num_resamples=50, seed=0)
+    a = sobol.indices(prob, y, second_order=False, num_resamples=50, seed=0)
+    b = sobol.indices(prob, y, second_order=False, num_resamples=50, seed=0)
     np.testing.assert_array_equal(a["ST_conf"], b["ST_conf"])

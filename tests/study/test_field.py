@@ -7,10 +7,10 @@ import warnings
 import numpy as np
 import pytest
 import xarray as xr
-from railslosh.study import estimators as est
-from railslosh.study.core import StudyError
-from railslosh.study.field import ci_selection, field_indices
-from railslosh.study.hotspots import (
+from railslosh.errors import StudyError
+from railslosh.study.analysis import estimators as est
+from railslosh.study.analysis.along_rail import along_rail
+from railslosh.study.analysis.hotspots import (
     hot_spot_stats,
     mean_top_shares,
     quantiles_over_runs,
@@ -18,14 +18,14 @@ from railslosh.study.hotspots import (
     top_hot_spots,
     top_shares,
 )
-from railslosh.study.maps import (
+from railslosh.study.analysis.segment_indices import ci_selection, field_indices
+from railslosh.study.report.maps import (
     RAIL_OFFSET,
     plot_along_track,
     plot_dominant_map,
     plot_map,
     segments_geojson,
 )
-from railslosh.study.spatial import spatial
 from railslosh.track.geometry import track_from_arrays
 from railslosh.track.planview import heading, plan_from_lonlat, plan_view, plan_view_dataset
 from SALib.analyze import sobol as salib_sobol
@@ -365,7 +365,7 @@ def test_mean_top_shares_equal_the_dense_mean_to_the_last_bit():
 
 
 def _small_study(n=64, nseg=14, seed=7):
-    """A study's runs.nc, samples.nc and track for spatial(): float32 damage profile with
+    """A study's runs.nc, samples.nc and track for along_rail(): float32 damage profile with
     ties (for the hot spots), static damage from damage_total / damage_index."""
     prob, X = design(n=n, d=3, seed=seed)
     rng = np.random.default_rng(seed)
@@ -385,12 +385,12 @@ def _small_study(n=64, nseg=14, seed=7):
 
 
 def test_spatial_equals_a_straightforward_reference():
-    """spatial() against SALib column by column, the closed-form aggregate and the dense
+    """along_rail() against SALib column by column, the closed-form aggregate and the dense
     hot-spot statistics (NumPy's quantile, top_shares' mean) on a small study."""
     prob, runs, samples, track = _small_study()
     R, seed, conf, thr = 40, 3, 0.9, 1.1
     analysis = {"convergence_resamples": R, "conf_level": conf, "seed": seed}
-    out = spatial(runs, samples, track, analysis=analysis, threshold=thr, ci_segments=5)
+    out = along_rail(runs, samples, track, analysis=analysis, threshold=thr, ci_segments=5)
     assert out.attrs["refused"] == ""
     D = runs["damage_profile"].values.astype(float)
     rel = D / static_damage(runs)[:, :, None]

@@ -3,7 +3,7 @@ along run followed by sortby("run") (what the runner did before)."""
 
 import numpy as np
 import xarray as xr
-from railslosh.study.runner import _concat_runs, place_runs
+from railslosh.study.design.runner import _concat_runs, place_runs
 
 
 def _part(runs, seed, tag):

@@ -8,7 +8,6 @@ import pytest
 import xarray as xr
 import yaml
 from conftest import ROOT, SCHEMA, tiny_config
-from railslosh.study import config_tracks
 from railslosh.study.config import (
     scenario_pairs,
     track_entries,
@@ -16,7 +15,8 @@ from railslosh.study.config import (
     track_names,
     validate_study,
 )
-from railslosh.study.scenarios import side_by_side
+from railslosh.study.config import tracks as config_tracks
+from railslosh.study.report.scenarios import side_by_side
 
 PAPER, MAIN = "tracks/paper-path.yaml", "tracks/main-line.yaml"
 ERRI = {"spectrum": "erri", "level": "low"}
@@ -88,7 +88,7 @@ def test_side_by_side_table_takes_each_tracks_own_indices():
 
 
 def _runner_case():
-    from railslosh.study.core import problem, sample_dataset
+    from railslosh.study.design import problem, sample_dataset
     from railslosh.track.geometry import track_from_arrays
 
     station = np.arange(0.0, 600.5, 0.5)
@@ -105,7 +105,7 @@ def _runner_case():
 def test_irregularity_factors_are_inert_on_smooth_track():
     """Without an irregularity the factors change nothing: every run equals the run of the
     same speed on a design without them."""
-    from railslosh.study.runner import run_chunk
+    from railslosh.study.design.runner import run_chunk
 
     track, samples = _runner_case()
     runs = run_chunk(track, samples, 0, samples.sizes["run"], model={"layout": "tank-car"})
@@ -126,7 +126,7 @@ def test_a_study_averages_the_irregularity_over_the_layouts_wheels():
     from railslosh.damage.batch import damage_batch
     from railslosh.damage.layout import axle_layout
     from railslosh.excitation import irregular
-    from railslosh.study.runner import run_chunk
+    from railslosh.study.design.runner import run_chunk
 
     track, samples = _runner_case()
     spec = {"spectrum": "erri", "level": "high", "band": [3, 150], "seed": 4, "pool": 2}

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from railslosh.study.core import problem, run_chunk, sample_dataset
-from railslosh.study.spatial import geojson, spatial
+from railslosh.study.analysis.along_rail import along_rail, geojson
+from railslosh.study.design import problem, run_chunk, sample_dataset
 from railslosh.track.polyline import project_lonlat
 from railslosh.track.readers import load_track
 from railslosh.track.store import read_track_netcdf, write_track_netcdf
@@ -47,7 +47,7 @@ def test_osm_segments_lie_on_the_input_polyline_and_match_field(tmp_path):
     )
     samples = sample_dataset(prob, {"method": "sobol", "n": 8, "seed": 3})
     runs = run_chunk(track, samples, 0, samples.sizes["run"])
-    field = spatial(runs, samples, track, analysis={"convergence_resamples": 20, "seed": 1})
+    field = along_rail(runs, samples, track, analysis={"convergence_resamples": 20, "seed": 1})
     assert field.attrs["refused"] == "" and field.attrs["crs"] != "local"
     fc = geojson(field, path=tmp_path / "segments.geojson")
     lon, lat = track.lonlat[:, 0], track.lonlat[:, 1]

@@ -1,11 +1,12 @@
-"""railslosh.study.stopping: the decision of a level of sampling.until_ci, the report's text."""
+"""railslosh.study.analysis.stopping: the decision of a level of sampling.until_ci, the
+report's text."""
 
 import json
 
 import numpy as np
 import pytest
 import xarray as xr
-from railslosh.study.stopping import level_decision, stopping_lines, widest_ci
+from railslosh.study.analysis.stopping import level_decision, stopping_lines, widest_ci
 
 
 def _indices(conf, outputs=("a", "b"), refused=None):

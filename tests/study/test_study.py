@@ -6,19 +6,18 @@ import re
 import numpy as np
 import pytest
 import xarray as xr
-from railslosh.errors import UserError
-from railslosh.study.core import (
-    StudyError,
-    analyse,
+from railslosh.errors import StudyError, UserError
+from railslosh.study.analysis import analyse
+from railslosh.study.design import (
     chunk_bounds,
-    convergence_prefixes,
     design,
     gather,
     n_runs_of,
     problem,
     sample_dataset,
-    sobol_indices,
 )
+from railslosh.study.methods.sobol import convergence_prefixes
+from railslosh.study.methods.sobol import indices as sobol_indices
 
 
 def ishigami(X, a=7.0, b=0.1):
@@ -110,7 +109,7 @@ def _region_study(n=256):
 
 
 def test_failed_region_is_described_and_other_outputs_are_analysed():
-    from railslosh.study.validity import failure_region
+    from railslosh.study.design.validity import failure_region
 
     prob, samples, runs, lifted = _region_study()
     text = failure_region(runs, prob["names"], lifted)
@@ -186,7 +185,7 @@ def test_prefixes_and_chunks():
 
 
 def test_run_chunk_records_failed_runs_with_reasons():
-    from railslosh.study.core import run_chunk
+    from railslosh.study.design import run_chunk
 
     samples = xr.Dataset(
         {
@@ -231,7 +230,7 @@ def test_morris_screening_ranks_a_linear_model():
 def test_liquid_model_as_a_categorical_factor():
     """sloshing_model_factor < 0.5 runs the paper's pendulum, >= 0.5 the modal one: each run
     equals the same run with the model fixed, and the factor gets indices."""
-    from railslosh.study.runner import run_chunk
+    from railslosh.study.design.runner import run_chunk
     from railslosh.track.geometry import track_from_arrays
 
     station = np.arange(0.0, 800.5, 0.5)

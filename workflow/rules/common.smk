@@ -6,7 +6,7 @@ from pathlib import Path
 
 from railslosh.errors import UserError
 from railslosh.study import config as study_config
-from railslosh.study import config_sampling as study_sampling
+from railslosh.study.config import sampling as study_sampling
 
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
 

@@ -12,7 +12,7 @@ By hand: python workflow/scripts/design_chunk.py [--configfile FILE] [chunk=0000
 from _helpers import history, job_name, mock_snakemake
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.core import design_rows
+from railslosh.study.design import design_rows
 
 
 def main(snakemake):

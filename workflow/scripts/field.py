@@ -18,7 +18,7 @@ from _helpers import (
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.spatial import geojson, spatial
+from railslosh.study.analysis.along_rail import along_rail, geojson
 from railslosh.track.store import read_track_netcdf
 
 
@@ -32,7 +32,7 @@ def main(snakemake):
         except Unreadable as exc:
             raise unreadable_error([exc]) from None
         track = read_track_netcdf(snakemake.input.track)
-        fld = spatial(
+        fld = along_rail(
             runs,
             samples,
             track,

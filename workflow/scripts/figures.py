@@ -6,7 +6,7 @@ By hand: python workflow/scripts/figures.py [--configfile FILE] [track=NAME]
 from _helpers import Unreadable, job_name, mock_snakemake, read_netcdf, unreadable_error
 from railslosh.io.figures import vector_copies
 from railslosh.io.logs import job_log
-from railslosh.study.plots import (
+from railslosh.study.report.plots import (
     plot_convergence,
     plot_indices,
     plot_message,
@@ -44,8 +44,8 @@ def _field_figures(field, out):
         for path in (out.map_damage, out.map_dominant, out.along_track):
             plot_message(f"no indices along the rail: {why}", path)
         return
-    from railslosh.study.maps import plot_along_track, plot_dominant_map, plot_map
-    from railslosh.study.spatial import xy_of
+    from railslosh.study.analysis.along_rail import xy_of
+    from railslosh.study.report.maps import plot_along_track, plot_dominant_map, plot_map
 
     xy, crs = xy_of(field), field.attrs.get("crs", "local")
     plot_map(field, xy, "relative_damage_p95", out.map_damage, crs=crs)

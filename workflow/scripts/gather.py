@@ -18,7 +18,7 @@ from _helpers import (
 )
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.runner import gather  # not .core: no scipy.stats to import
+from railslosh.study.design.runner import gather  # not .core: no scipy.stats to import
 
 
 def main(snakemake):

@@ -12,7 +12,7 @@ import json
 from _helpers import Unreadable, job_name, mock_snakemake, read_netcdf, unreadable_error
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.logs import job_log
-from railslosh.study.stopping import level_decision
+from railslosh.study.analysis.stopping import level_decision
 
 
 def main(snakemake):

@@ -12,9 +12,9 @@ from pathlib import Path
 from _helpers import Unreadable, job_name, mock_snakemake, provenance, read_netcdf, unreadable_error
 from railslosh.io.figures import vector_copies
 from railslosh.io.logs import job_log
-from railslosh.study.report import write_report
-from railslosh.study.scenarios import irregularity_label
-from railslosh.study.stopping import stopping_lines
+from railslosh.study.analysis.stopping import stopping_lines
+from railslosh.study.report.document import write_report
+from railslosh.study.report.scenarios import irregularity_label
 
 ORDER = [
     "study",

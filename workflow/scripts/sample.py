@@ -7,7 +7,7 @@ By hand (from the study's working directory): python workflow/scripts/sample.py
 from _helpers import history, job_name, mock_snakemake
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.core import problem, sample_dataset
+from railslosh.study.design import problem, sample_dataset
 
 
 def main(snakemake):

@@ -24,7 +24,7 @@ from _helpers import (  # noqa: E402
 from railslosh.errors import UserError  # noqa: E402
 from railslosh.io.logs import job_log  # noqa: E402
 from railslosh.io.netcdf import write_netcdf  # noqa: E402
-from railslosh.study.core import run_chunk  # noqa: E402
+from railslosh.study.design import run_chunk  # noqa: E402
 from railslosh.track.store import read_track_netcdf  # noqa: E402
 
 

@@ -17,7 +17,7 @@ from _helpers import (
 from railslosh.io.atomic import atomic_path
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.core import analyse, indices_table
+from railslosh.study.analysis import analyse, indices_table
 
 
 def main(snakemake):

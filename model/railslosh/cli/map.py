@@ -33,7 +33,7 @@ def register(sub) -> None:
 def cmd_map(args) -> int:
     import xarray as xr
 
-    from railslosh.study.spatial import geojson, refusal, xy_of
+    from railslosh.study.analysis.along_rail import geojson, refusal, xy_of
 
     folder = Path(args.track_dir)
     path = folder / "field.nc"
@@ -60,7 +60,7 @@ def cmd_map(args) -> int:
     fc = geojson(field, path=out)
     print(f"wrote {out} ({len(fc['features'])} segments, CRS {field.attrs.get('crs', 'local')})")
     if args.png:
-        from railslosh.study.maps import plot_map
+        from railslosh.study.report.maps import plot_map
 
         plot_map(
             field,

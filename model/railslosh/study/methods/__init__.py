@@ -1,7 +1,7 @@
 """Sensitivity methods, one module each (as in SALib): a method module has
 
 * ``NAME``;
-* ``check(sampling)``: raise :class:`railslosh.study.problem.StudyError` for a bad
+* ``check(sampling)``: raise :class:`railslosh.study.design.problem.StudyError` for a bad
   ``sampling`` section;
 * ``n_runs(prob, sampling)``: the design's number of runs, without drawing it;
 * ``sample(prob, sampling)``: the design matrix (runs x parameters), from SALib;
@@ -11,8 +11,8 @@
 Adding a method: write ``methods/<name>.py`` and list it in :data:`METHODS`.
 """
 
+from railslosh.errors import StudyError
 from railslosh.study.methods import morris, sobol
-from railslosh.study.problem import StudyError
 
 METHODS = {sobol.NAME: sobol, morris.NAME: morris}
 

@@ -6,7 +6,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from railslosh.study.problem import StudyError
+from railslosh.errors import StudyError
 
 NAME = "morris"
 INDICES = ("mu", "mu_star", "sigma", "mu_star_conf")

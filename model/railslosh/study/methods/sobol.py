@@ -7,7 +7,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from railslosh.study.problem import StudyError
+from railslosh.errors import StudyError
 
 NAME = "sobol"
 INDEX_NAMES = {
@@ -92,11 +92,11 @@ def indices_of_columns(
     """:func:`indices` (first-order design) of every column of Y (runs, outputs) at once:
     S1, ST, S1_conf, ST_conf, each (outputs, d).
 
-    The estimators of :mod:`railslosh.study.estimators` (SALib's formulas, all columns and
+    The estimators of :mod:`railslosh.study.analysis.estimators` (SALib's formulas, all columns and
     resamples in a few matrix products) on the resample rows of :func:`bootstrap_index`;
     a column that is constant up to rounding (which SALib would divide by a zero or
     rounding-level standard deviation) goes through :func:`indices` itself."""
-    from railslosh.study import estimators as est
+    from railslosh.study.analysis import estimators as est
 
     d = prob["num_vars"]
     Y = np.asarray(Y, dtype=float)

@@ -2,14 +2,14 @@
 :func:`railslosh.study.config.validate_study`; imports nothing heavy).
 
 A study has one ``irregularity`` section for all its tracks, and a track entry may carry its
-own (:mod:`railslosh.study.config_tracks`).  The irregularity factors
+own (:mod:`railslosh.study.config.tracks`).  The irregularity factors
 (``irregularity_class``, ``irregularity_seed``, ``irregularity_scale``) act on the irregular
 tracks and have no effect on the smooth ones (their indices there are zero).
 """
 
 from __future__ import annotations
 
-from railslosh.study.config_tracks import track_entries
+from railslosh.study.config.tracks import track_entries
 
 FACTORS = ("irregularity_class", "irregularity_seed", "irregularity_scale")
 

@@ -8,8 +8,8 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
+from railslosh.errors import StudyError
 from railslosh.quantities import outputs as registry
-from railslosh.study.problem import StudyError
 
 TRANSFORMS = ("none", "log")
 
@@ -48,7 +48,7 @@ def output_values(runs: xr.Dataset, spec: Mapping) -> np.ndarray:
 def check_complete(runs: xr.Dataset, y: np.ndarray, label: str, prob: dict) -> None:
     """Refuse to analyse a design with missing runs: say how many, where in the parameter
     space and why, and what to do."""
-    from railslosh.study.validity import failure_region
+    from railslosh.study.design.validity import failure_region
 
     bad = ~np.isfinite(y)
     if not bad.any():

@@ -8,8 +8,8 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
+from railslosh.study.design.problem import StudyError, long_name_of, unit_of
 from railslosh.study.methods import method_of
-from railslosh.study.problem import StudyError, long_name_of, unit_of
 
 
 def check_sampling(sampling: Mapping) -> None:
@@ -80,8 +80,8 @@ def design_rows(parameters: Mapping, sampling: Mapping, start: int, stop: int) -
     from the smallest such design that covers them and do not depend on ``sampling["n"]``
     (which may be absent).  Morris trajectories are not prefixes: their design is drawn with
     ``sampling["n"]``."""
+    from railslosh.study.design.problem import problem
     from railslosh.study.methods.sobol import runs_per_base
-    from railslosh.study.problem import problem
 
     prob = problem(parameters)
     spec = dict(sampling)

@@ -6,8 +6,8 @@ import numpy as np
 import xarray as xr
 
 from railslosh.io.figures import pyplot, save_figure
-from railslosh.study.outputs import output_name, output_values
-from railslosh.study.problem import unit_of
+from railslosh.study.design.outputs import output_name, output_values
+from railslosh.study.design.problem import unit_of
 
 LABELS = {
     "fill_level": "fill level [-]",

@@ -127,7 +127,7 @@ def refusals(ind: xr.Dataset) -> list[str]:
 
 
 def validity_text(runs: xr.Dataset, name: str, rel: str) -> list[str]:
-    from railslosh.study.validity import summary
+    from railslosh.study.design.validity import summary
 
     s = summary(runs)
     n = max(s["runs"], 1)
@@ -155,7 +155,7 @@ def validity_text(runs: xr.Dataset, name: str, rel: str) -> list[str]:
 
 def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
     """The track's maps, indices along the rail and top hot spots."""
-    from railslosh.study.spatial import hot_spot_table, refusal
+    from railslosh.study.analysis.along_rail import hot_spot_table, refusal
 
     if field is None:
         return []
@@ -194,7 +194,7 @@ def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
 def scenarios_section(pair_list, sobol_paths, labels, figure, report_path) -> list[str]:
     """The smooth tracks beside their irregular scenarios: the liquid damping's indices (a
     table, and the bar figure drawn to ``figure`` if it is given)."""
-    from railslosh.study.scenarios import PARAMETER, plot_side_by_side, side_by_side
+    from railslosh.study.report.scenarios import PARAMETER, plot_side_by_side, side_by_side
 
     if not pair_list:
         return []
@@ -243,7 +243,7 @@ def write_report(
     sections=(),
 ) -> None:
     """``sections``: Markdown lines put before the tracks' sections (e.g. where the doubling
-    of sampling.until_ci stopped, :func:`railslosh.study.stopping.stopping_lines`)."""
+    of sampling.until_ci stopped, :func:`railslosh.study.analysis.stopping.stopping_lines`)."""
     path = Path(path)
     rel = os.path.relpath(figure_dir, path.parent)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")

@@ -32,7 +32,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from railslosh.study.problem import StudyError
+from railslosh.errors import StudyError
 
 EPS = np.finfo(float).eps
 MAX_ELEMENTS = 1 << 22  # float64 elements per work block (32 MB)

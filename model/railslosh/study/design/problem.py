@@ -7,7 +7,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from railslosh.errors import UserError
+from railslosh.errors import StudyError, UserError
 from railslosh.quantities.inputs import INPUTS
 
 DISTRIBUTIONS = {
@@ -17,10 +17,6 @@ DISTRIBUTIONS = {
     "truncnormal": ("truncnorm", ("low", "high", "mean", "sd")),
     "triangular": ("triang", ("low", "high", "peak")),
 }
-
-
-class StudyError(UserError):
-    """A study configuration or design that cannot be run or analysed."""
 
 
 def unit_of(name: str) -> str:

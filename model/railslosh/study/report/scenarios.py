@@ -1,7 +1,7 @@
 """Irregular-track scenarios beside their smooth tracks: how much the liquid matters.
 
 A study may run one track file twice, smooth and with track irregularities (a scenario entry
-of ``tracks``, :mod:`railslosh.study.config_tracks`, whose ``scenario_pairs`` finds the pairs).
+of ``tracks``, :mod:`railslosh.study.config.tracks`, whose ``scenario_pairs`` finds the pairs).
 :func:`side_by_side` tabulates, for each pair and output, a parameter's indices (the liquid
 damping's by default) on the smooth and on the irregular track, with the share of the
 variance that the irregularities' own factors (the realisation, the amplitude) take on the

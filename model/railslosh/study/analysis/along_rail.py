@@ -18,17 +18,17 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from railslosh.study.design import problem_of
-from railslosh.study.field import field_indices
-from railslosh.study.hotspots import hot_spot_stats, static_damage, top_hot_spots
-from railslosh.study.problem import StudyError
+from railslosh.errors import StudyError
+from railslosh.study.analysis.hotspots import hot_spot_stats, static_damage, top_hot_spots
+from railslosh.study.analysis.segment_indices import field_indices
+from railslosh.study.design.samples import problem_of
 from railslosh.track.planview import plan_from_lonlat, plan_of_track
 
 #: defaults of the configuration's ``field`` section
 FIELD_DEFAULTS = {"enabled": True, "threshold": 2.0, "ci_segments": 32}
 
 
-def spatial(
+def along_rail(
     runs: xr.Dataset,
     samples: xr.Dataset,
     track,
@@ -129,7 +129,7 @@ def geojson(field: xr.Dataset, path=None) -> dict:
     segment and rail with its statistics; CRS stated).  Both rails lie on the track's centre
     line (their property ``rail`` tells them apart): the 1.5 m between the rails is below a
     map's resolution, and the segments then lie on the input polyline."""
-    from railslosh.study.maps import segments_geojson
+    from railslosh.study.report.maps import segments_geojson
 
     return segments_geojson(
         field, field, xy_of(field), field.attrs.get("crs", "local"), path=path, rail_offset=0.0
@@ -151,4 +151,12 @@ def refusal(field: xr.Dataset) -> str:
     return str(field.attrs.get("refused", "")) if field is not None else ""
 
 
-__all__ = ["FIELD_DEFAULTS", "geojson", "hot_spot_table", "plan_of", "refusal", "spatial", "xy_of"]
+__all__ = [
+    "FIELD_DEFAULTS",
+    "geojson",
+    "hot_spot_table",
+    "plan_of",
+    "refusal",
+    "along_rail",
+    "xy_of",
+]

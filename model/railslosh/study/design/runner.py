@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
+from railslosh.errors import StudyError
 from railslosh.quantities.inputs import (
     CATEGORICAL,
     INPUTS,
@@ -17,7 +18,6 @@ from railslosh.quantities.inputs import (
 )
 from railslosh.quantities.outputs import UNLOADING_LIMIT
 from railslosh.simulation.lead_in import DEFAULT_LEAD_IN
-from railslosh.study.problem import StudyError
 
 #: factors that split a chunk into groups (their values go to the model or the track)
 GROUPING = set(CATEGORICAL) | set(IRREGULARITY_FACTORS)

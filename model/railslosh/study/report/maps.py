@@ -24,10 +24,10 @@ import json
 import numpy as np
 import xarray as xr
 
+from railslosh.errors import StudyError
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.figures import pyplot, save_figure
-from railslosh.study.hotspots import quantile_name
-from railslosh.study.problem import StudyError
+from railslosh.study.analysis.hotspots import quantile_name
 from railslosh.track.geometry import CURVE_THRESHOLD
 from railslosh.track.planview import as_plan, is_lonlat
 
@@ -247,7 +247,7 @@ def plot_map(
     lc = LineCollection(segs, array=v, cmap="inferno_r", linewidths=3, capstyle="butt")
     ax.add_collection(lc)
     fig.colorbar(lc, ax=ax, label=label, shrink=0.8)
-    from railslosh.study.hotspots import top_hot_spots
+    from railslosh.study.analysis.hotspots import top_hot_spots
 
     top = top_hot_spots(stats, rail, k)
     cx, cy = (np.interp(top["station"], s, c) for c in (x, y))

@@ -1,7 +1,7 @@
 """Convergence-controlled sampling: has a level of the design met its confidence target?
 
 A study with ``sampling.until_ci`` analyses the Sobol design of n, 2n, 4n, ... base samples
-(the levels, :mod:`railslosh.study.config_sampling`) and stops at the first level whose
+(the levels, :mod:`railslosh.study.config.sampling`) and stops at the first level whose
 widest confidence interval of a total-order index -- ``ST_conf``, the half-width of the
 bootstrap interval at ``analysis.conf_level``, of every analysed output and parameter on every
 track -- is below ``until_ci``, or at ``max_n`` (docs/workflow.md).  :func:`level_decision`

@@ -12,7 +12,8 @@ Per segment and rail, over all runs of a study:
   most damaged segments of the run (default 1 %); ties at the k-th value share the
   remaining places equally, so ``p_top`` sums to k per rail;
 * ``p_exceed`` (with ``threshold``): the probability that ``relative > threshold``;
-* ``dominant_parameter`` (with ``field`` from :func:`railslosh.study.field.field_indices`):
+* ``dominant_parameter`` (with ``field`` from
+  :func:`railslosh.study.analysis.segment_indices.field_indices`):
   the parameter with the largest ST in the segment ("" where the output is constant).
 
 Hot spots are ranked on ``damage_profile`` itself (the static damage is the same for
@@ -29,8 +30,9 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 
-from railslosh.study.estimators import ROW_ELEMENTS, rows_of
-from railslosh.study.field import (
+from railslosh.errors import StudyError
+from railslosh.study.analysis.estimators import ROW_ELEMENTS, rows_of
+from railslosh.study.analysis.segment_indices import (
     RAILS,
     all_finite,
     checked_profile,
@@ -38,7 +40,6 @@ from railslosh.study.field import (
     raw_profile,
     segment_coords,
 )
-from railslosh.study.problem import StudyError
 
 QUANTILES = (0.05, 0.5, 0.95)
 
@@ -189,7 +190,7 @@ def hot_spot_stats(
     the units of damage_profile (N^n); None derives it per run with :func:`static_damage`.
     ``threshold``: relative damage for ``p_exceed`` (e.g. 2.0: twice the static damage).
     ``relative``: damage_profile / static (run, rail, segment) if already at hand (as in
-    :func:`railslosh.study.spatial.spatial`); ``static`` is then not used."""
+    :func:`railslosh.study.analysis.along_rail.spatial`); ``static`` is then not used."""
     if relative is None:
         D = checked_profile(runs, label="hot spots")  # refuses NaN, inf and <= 0 damage
         n_run, n_rail, n_seg = D.shape

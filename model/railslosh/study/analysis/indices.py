@@ -8,10 +8,10 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import xarray as xr
 
-from railslosh.study.design import problem_of
+from railslosh.errors import StudyError
+from railslosh.study.design.outputs import check_complete, output_name, output_values
+from railslosh.study.design.samples import problem_of
 from railslosh.study.methods import METHODS
-from railslosh.study.outputs import check_complete, output_name, output_values
-from railslosh.study.problem import StudyError
 
 #: outputs more skewed than this also get a moment-independent index (PAWN): a variance
 #: driven by a tail can mislead the variance-based indices

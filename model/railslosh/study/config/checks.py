@@ -27,9 +27,9 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from railslosh.errors import UserError
-from railslosh.study.config_irregularity import check_irregularity
-from railslosh.study.config_sampling import check_sampling
-from railslosh.study.config_tracks import (  # noqa: F401  (re-exported)
+from railslosh.study.config.irregularity import check_irregularity
+from railslosh.study.config.sampling import check_sampling
+from railslosh.study.config.tracks import (  # noqa: F401  (re-exported)
     RESERVED_TRACK_NAMES,
     TRACK_NAME,
     TRACK_SUFFIXES,
@@ -61,7 +61,7 @@ RESERVED_STUDY_NAMES = ("paper", "paper-reproduction")
 #: normal distributions are unbounded: mean +- this many sd must lie in the allowed range
 NORMAL_SPAN_SD = 6.0
 
-#: keys of each distribution, in the order SALib takes them (railslosh.study.core.DISTRIBUTIONS)
+#: keys of each distribution, in the order SALib takes them (railslosh.study.design.DISTRIBUTIONS)
 DISTRIBUTION_KEYS = {
     "uniform": ("low", "high"),
     "loguniform": ("low", "high"),
@@ -421,7 +421,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
 
 
 def n_runs(cfg: Mapping) -> int:
-    """Runs of the design (as :func:`railslosh.study.core.n_runs_of`, without numpy)."""
+    """Runs of the design (as :func:`railslosh.study.design.n_runs_of`, without numpy)."""
     s, d = cfg["sampling"], len(cfg["parameters"])
     n = int(s["n"])
     if s["method"] == "sobol":
@@ -430,7 +430,7 @@ def n_runs(cfg: Mapping) -> int:
 
 
 def n_chunks(cfg: Mapping) -> int:
-    """Simulate jobs per track (as :func:`railslosh.study.core.n_chunks`)."""
+    """Simulate jobs per track (as :func:`railslosh.study.design.n_chunks`)."""
     return -(-n_runs(cfg) // int(cfg["chunk_size"]))
 
 
