@@ -55,7 +55,7 @@ def test_it_stops_at_the_first_n_whose_intervals_meet_the_target(until_ci_study)
     for n in levels:
         cis = []
         for t in TINY_TRACKS:
-            with xr.open_dataset(res / "levels" / str(n) / t / "sobol.nc") as ind:
+            with xr.open_dataset(res / "levels" / str(n) / t / "indices.nc") as ind:
                 assert int(ind.attrs["base_samples"]) == n and ind.attrs["conf_level"] == 0.95
                 cis.append(_widest(ind))
         widest[n] = max(cis)
@@ -65,7 +65,7 @@ def test_it_stops_at_the_first_n_whose_intervals_meet_the_target(until_ci_study)
     assert all(widest[n] >= target for n in levels[:-1]) and widest[stop] < target, widest
     # the study's files are those of the level where it stopped
     for t in TINY_TRACKS:
-        for name in ("runs.nc", "sobol.nc"):
+        for name in ("runs.nc", "indices.nc"):
             with (
                 xr.open_dataset(res / t / name) as a,
                 xr.open_dataset(res / "levels" / str(stop) / t / name) as b,
@@ -73,8 +73,8 @@ def test_it_stops_at_the_first_n_whose_intervals_meet_the_target(until_ci_study)
                 assert a.identical(b), name
         with xr.open_dataset(res / t / "runs.nc") as runs:
             assert runs.sizes["run"] == stop * per
-        assert (res / t / "sobol.csv").read_bytes() == (
-            res / "levels" / str(stop) / t / "sobol.csv"
+        assert (res / t / "indices.csv").read_bytes() == (
+            res / "levels" / str(stop) / t / "indices.csv"
         ).read_bytes()
         # every level's runs are the first runs of the chunks: 0000 (runs 0..159) and 0001
         chunks = sorted(p.name for p in (res / t / "chunks").glob("*.nc"))
@@ -114,7 +114,7 @@ def test_a_level_is_the_analysis_of_the_first_runs(until_ci_study):
             np.testing.assert_array_equal(first[name].values, level[name].values)
     outputs = [{"rail": "right", "transform": "none", **o} for o in cfg["outputs"]]
     ind = analyse(first, samples, outputs, cfg["analysis"])
-    with xr.open_dataset(res / "levels" / "32" / t / "sobol.nc") as stored:
+    with xr.open_dataset(res / "levels" / "32" / t / "indices.nc") as stored:
         np.testing.assert_allclose(ind["ST_conf"].values, stored["ST_conf"].values, rtol=1e-12)
         np.testing.assert_allclose(ind["ST"].values, stored["ST"].values, rtol=1e-12)
 
@@ -132,7 +132,7 @@ def test_a_plain_rerun_does_nothing_and_an_interrupted_one_continues(until_ci_st
     proc = snakemake(wd, "-n", configfile=UNTIL)
     assert proc.returncode == 0, proc.stderr[-3000:]
     jobs = planned_jobs(proc)
-    assert jobs["level_sample"] == 1 and jobs["level_sobol"] == 2 and jobs["level_ci"] == 1, jobs
+    assert jobs["level_sample"] == 1 and jobs["level_indices"] == 2 and jobs["level_ci"] == 1, jobs
     assert "simulate" not in jobs and "design_chunk" not in jobs, jobs
     assert "wildcards: n=32" not in proc.stdout + proc.stderr
 

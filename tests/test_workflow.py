@@ -53,7 +53,7 @@ def test_every_declared_output_exists(tiny_study):
     for t in TINY_TRACKS:
         chunks = sorted((tiny_study / RES / t / "chunks").glob("*.nc"))
         assert len(chunks) == int(np.ceil(n_runs / 40))
-        for name in ("track.nc", "runs.nc", "sobol.nc", "sobol.csv"):
+        for name in ("track.nc", "runs.nc", "indices.nc", "indices.csv"):
             assert (tiny_study / RES / t / name).stat().st_size > 0
         for f in FIGS:
             assert (tiny_study / "reports" / "tiny" / f"{t}-{f}.png").stat().st_size > 5000
@@ -103,7 +103,7 @@ def test_netcdf_files_explain_themselves(tiny_study):
         assert cfg["sampling"]["n"] == 16 and cfg["chunk_size"] == 40
         assert "analysis" not in cfg  # the runs do not depend on it
         assert r["hot_spot_ratio"].sel(rail="right").min() >= 1.0
-    with xr.open_dataset(tiny_study / RES / "paper-path" / "sobol.nc") as ind:
+    with xr.open_dataset(tiny_study / RES / "paper-path" / "indices.nc") as ind:
         assert set(ind["output"].values) == {
             "hot_spot_ratio_right",
             "log_hot_spot_ratio_right",
@@ -137,7 +137,7 @@ def test_a_missing_chunk_is_rebuilt_with_what_depends_on_it(tiny_study, tmp_path
     assert planned_jobs(proc) == {
         "simulate": 1,
         "gather": 1,
-        "sobol": 1,
+        "indices": 1,
         "field": 1,
         "figures": 1,
         "report": 1,
@@ -147,7 +147,7 @@ def test_a_missing_chunk_is_rebuilt_with_what_depends_on_it(tiny_study, tmp_path
 
 def test_every_result_file_missing_is_rebuilt(tiny_study, tmp_path):
     wd = copy_study(tiny_study, tmp_path / "study")
-    for f in ("samples.nc", "main-line/sobol.csv", "main-line/track.nc"):
+    for f in ("samples.nc", "main-line/indices.csv", "main-line/track.nc"):
         (wd / RES / f).unlink()
     (wd / "reports" / "tiny" / "paper-path-scatter.svg").unlink()
     jobs = planned_jobs(snakemake(wd, "-n"))
@@ -159,7 +159,7 @@ def test_changing_num_resamples_reruns_only_the_analysis(tiny_study, tmp_path):
     proc = snakemake(tiny_study, "-n", configfile=write_config(tmp_path, cfg))
     assert proc.returncode == 0, proc.stderr[-3000:]
     # the analysis: the indices, the indices along the rail, their figures and the report
-    assert planned_jobs(proc) == {"sobol": 2, "field": 2, "figures": 2, "report": 1, "all": 1}
+    assert planned_jobs(proc) == {"indices": 2, "field": 2, "figures": 2, "report": 1, "all": 1}
     # and the unchanged study plans nothing
     assert planned_jobs(snakemake(tiny_study, "-n")) == {}
 
@@ -234,7 +234,7 @@ def test_kill_minus_9_then_a_plain_rerun_gives_identical_results(tiny_study, tmp
     assert rerun.returncode == 0, rerun.stderr[-3000:]
     if locked:
         assert "removed the stale lock of an interrupted run" in rerun.stderr
-    files = [f"{RES}/samples.nc"] + [f"{RES}/paper-path/{f}" for f in ("runs.nc", "sobol.nc")]
+    files = [f"{RES}/samples.nc"] + [f"{RES}/paper-path/{f}" for f in ("runs.nc", "indices.nc")]
     assert_same_results(tiny_study, wd, files)
     assert not list(wd.rglob(".*.tmp")), "temporary files left behind"
 
@@ -371,7 +371,7 @@ def test_morris_screening_study(tmp_path):
     proc = snakemake(workdir(tmp_path), configfile=CONFIGS / "morris.yaml")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert load_config("morris")["study"] == "morris"
-    with xr.open_dataset(tmp_path / "results" / "morris" / "paper-path" / "sobol.nc") as ind:
+    with xr.open_dataset(tmp_path / "results" / "morris" / "paper-path" / "indices.nc") as ind:
         assert ind.attrs["method"] == "morris"
         mu = ind["mu_star"].sel(output="log_hot_spot_ratio_right")
         assert str(mu.idxmax().values) == "speed_kmh"  # speed dominates, as in the Sobol study
@@ -435,13 +435,13 @@ def test_a_study_on_irregular_track(tmp_path):
     proc = snakemake(wd, configfile=cfg)
     assert proc.returncode == 0, proc.stderr[-3000:]
     res = wd / "results" / "irregular" / "main-line-fra"
-    with xr.open_dataset(res / "sobol.nc") as ind:
+    with xr.open_dataset(res / "indices.nc") as ind:
         st = ind["ST"].sel(output="unloading_ratio_left")
         assert float(st.sel(parameter="liquid_damping")) > 0.05
         assert float(st.sel(parameter="irregularity_seed")) > 0.05  # the random track itself
     # the same design on the smooth file: the irregularity factors change nothing, so their
     # total indices vanish exactly (f(A_B^i) = f(A) run by run)
-    with xr.open_dataset(res.parent / "main-line" / "sobol.nc") as ind:
+    with xr.open_dataset(res.parent / "main-line" / "indices.nc") as ind:
         for p in ("irregularity_class", "irregularity_seed"):
             assert np.all(ind["ST"].sel(parameter=p).values == 0.0)
     report = (wd / "reports" / "irregular.md").read_text()

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import xarray as xr
 from railslosh.errors import StudyError
-from railslosh.study.analysis import estimators as est
 from railslosh.study.analysis.along_rail import along_rail
+from railslosh.study.analysis.geojson import RAIL_OFFSET, segments_geojson
 from railslosh.study.analysis.hotspots import (
     hot_spot_stats,
     mean_top_shares,
@@ -19,13 +19,8 @@ from railslosh.study.analysis.hotspots import (
     top_shares,
 )
 from railslosh.study.analysis.segment_indices import ci_selection, field_indices
-from railslosh.study.report.maps import (
-    RAIL_OFFSET,
-    plot_along_track,
-    plot_dominant_map,
-    plot_map,
-    segments_geojson,
-)
+from railslosh.study.methods import estimators as est
+from railslosh.study.report.maps import plot_along_track, plot_dominant_map, plot_map
 from railslosh.track.geometry import track_from_arrays
 from railslosh.track.planview import heading, plan_from_lonlat, plan_view, plan_view_dataset
 from SALib.analyze import sobol as salib_sobol

@@ -8,7 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
-from railslosh.study.analysis import estimators as est
+from railslosh.study.methods import estimators as est
 from railslosh.study.methods import sobol
 from SALib.analyze import sobol as salib_sobol
 from SALib.sample import sobol as salib_sample

@@ -1,15 +1,15 @@
 # Sensitivity indices, figures and the study report.
 
 
-rule sobol:
+rule indices:
     input:
         runs=f"{RESULTS}/{{track}}/runs.nc",
         samples=f"{RESULTS}/samples.nc",
     output:
-        nc=f"{RESULTS}/{{track}}/sobol.nc",
-        csv=f"{RESULTS}/{{track}}/sobol.csv",
+        nc=f"{RESULTS}/{{track}}/indices.nc",
+        csv=f"{RESULTS}/{{track}}/indices.csv",
     log:
-        f"{LOGS}/sobol/{{track}}.log",
+        f"{LOGS}/indices/{{track}}.log",
     conda:
         "../envs/railslosh.yaml"
     resources:
@@ -19,7 +19,7 @@ rule sobol:
         outputs=STUDY["outputs"],
         analysis=STUDY["analysis"],
     script:
-        "../scripts/sobol.py"
+        "../scripts/indices.py"
 
 
 rule field:
@@ -47,7 +47,7 @@ rule field:
 rule figures:
     input:
         runs=f"{RESULTS}/{{track}}/runs.nc",
-        sobol=f"{RESULTS}/{{track}}/sobol.nc",
+        indices=f"{RESULTS}/{{track}}/indices.nc",
         field=f"{RESULTS}/{{track}}/field.nc",
     output:
         indices=study_figure("indices", "../report/indices.rst", "Sensitivity indices"),
@@ -84,7 +84,7 @@ rule figures:
 rule report:
     input:
         runs=expand(f"{RESULTS}/{{track}}/runs.nc", track=TRACKS),
-        sobol=expand(f"{RESULTS}/{{track}}/sobol.nc", track=TRACKS),
+        indices=expand(f"{RESULTS}/{{track}}/indices.nc", track=TRACKS),
         field=expand(f"{RESULTS}/{{track}}/field.nc", track=TRACKS),
         figures=expand(
             f"{REPORTS}/{NAME}/{{track}}-{{fig}}.png",
@@ -103,7 +103,7 @@ rule report:
         mem_mb=1000,
         runtime=5,
     params:
-        # the rest of the configuration comes from the files' provenance (sobol.nc)
+        # the rest of the configuration comes from the files' provenance (indices.nc)
         study=NAME,
         svg=STUDY["figures"]["svg"],
         tracks=TRACKS,

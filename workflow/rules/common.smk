@@ -6,6 +6,7 @@ from pathlib import Path
 
 from railslosh.errors import UserError
 from railslosh.study import config as study_config
+from railslosh.study.methods import method_of
 from railslosh.study.config import sampling as study_sampling
 
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
@@ -93,7 +94,7 @@ def chunk_files(wildcards):
 def design_key():
     """What the rows of a chunk depend on (the rerun trigger of `simulate`)."""
     sampling = dict(STUDY["sampling"])
-    if sampling.get("method", "sobol") == "sobol":
+    if method_of(sampling).NESTED:  # the rows do not depend on n (design_rows)
         sampling.pop("n")
     for key in study_sampling.STOPPING_KEYS:
         sampling.pop(key, None)
@@ -120,8 +121,8 @@ def study_targets():
     per_track = [
         "track.nc",
         "runs.nc",
-        "sobol.nc",
-        "sobol.csv",
+        "indices.nc",
+        "indices.csv",
         "field.nc",
         "segments.geojson",
     ]

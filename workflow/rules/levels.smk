@@ -66,7 +66,7 @@ def level_targets():
         files += expand(
             f"{RESULTS}/levels/{n}/{{track}}/{{name}}",
             track=TRACKS,
-            name=["runs.nc", "sobol.nc", "sobol.csv"],
+            name=["runs.nc", "indices.nc", "indices.csv"],
         )
     chunks = range(study_sampling.level_chunks(STUDY, stop))
     files += [f"{RESULTS}/design/{c:04d}.nc" for c in chunks]

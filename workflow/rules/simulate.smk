@@ -70,7 +70,7 @@ rule simulate:
         f"{RESULTS}/{{track}}/chunks/{{chunk}}.nc",
     log:
         f"{LOGS}/simulate/{{track}}/{{chunk}}.log",
-    # all chunks before the analyses: the tracks' analysis chains (gather, sobol, field,
+    # all chunks before the analyses: the tracks' analysis chains (gather, indices, field,
     # figures: each a few seconds, one after the other) then run side by side at the end,
     # instead of the last track's chain alone on one core
     priority: 1

@@ -2,9 +2,9 @@
 # included only when until_ci is set (its functions are in levels.smk).  The levels n, 2n,
 # ..., max_n are unrolled: level n has its own samples.nc, runs.nc per track (the first runs
 # of the chunks of the design of max_n, shared by all levels: the Sobol design of 2n starts
-# with that of n), sobol.nc per track and a decision (checkpoint level_ci: is the widest
+# with that of n), indices.nc per track and a decision (checkpoint level_ci: is the widest
 # ST_conf below until_ci?).  Level 2n is planned only if level n did not meet the target and
-# n < max_n; the study's samples.nc, runs.nc and sobol.nc (and so its field, figures and
+# n < max_n; the study's samples.nc, runs.nc and indices.nc (and so its field, figures and
 # report) are copies of those of the level where it stopped.
 
 
@@ -24,7 +24,7 @@ localrules:
 # the study's files are those of the level where it stopped, not drawn or gathered anew
 ruleorder: stopped_samples > sample
 ruleorder: stopped_track > gather
-ruleorder: stopped_track > sobol
+ruleorder: stopped_track > indices
 
 
 rule level_sample:
@@ -64,15 +64,15 @@ rule level_gather:
         "../scripts/gather.py"
 
 
-rule level_sobol:
+rule level_indices:
     input:
         runs=f"{LEVEL}/{{track}}/runs.nc",
         samples=f"{LEVEL}/samples.nc",
     output:
-        nc=f"{LEVEL}/{{track}}/sobol.nc",
-        csv=f"{LEVEL}/{{track}}/sobol.csv",
+        nc=f"{LEVEL}/{{track}}/indices.nc",
+        csv=f"{LEVEL}/{{track}}/indices.csv",
     log:
-        f"{LOGS}/levels/{{n}}/sobol/{{track}}.log",
+        f"{LOGS}/levels/{{n}}/indices/{{track}}.log",
     conda:
         "../envs/railslosh.yaml"
     resources:
@@ -82,12 +82,12 @@ rule level_sobol:
         outputs=STUDY["outputs"],
         analysis=STUDY["analysis"],
     script:
-        "../scripts/sobol.py"
+        "../scripts/indices.py"
 
 
 checkpoint level_ci:
     input:
-        expand(f"{RESULTS}/levels/{{{{n}}}}/{{track}}/sobol.nc", track=TRACKS),
+        expand(f"{RESULTS}/levels/{{{{n}}}}/{{track}}/indices.nc", track=TRACKS),
     output:
         f"{LEVEL}/decision.json",
     log:
@@ -123,12 +123,12 @@ rule stopped_samples:
 rule stopped_track:
     input:
         runs=stopped_file("runs.nc"),
-        nc=stopped_file("sobol.nc"),
-        csv=stopped_file("sobol.csv"),
+        nc=stopped_file("indices.nc"),
+        csv=stopped_file("indices.csv"),
     output:
         runs=f"{RESULTS}/{{track}}/runs.nc",
-        nc=f"{RESULTS}/{{track}}/sobol.nc",
-        csv=f"{RESULTS}/{{track}}/sobol.csv",
+        nc=f"{RESULTS}/{{track}}/indices.nc",
+        csv=f"{RESULTS}/{{track}}/indices.csv",
     log:
         f"{LOGS}/stopped/{{track}}.log",
     conda:

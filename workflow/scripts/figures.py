@@ -21,7 +21,7 @@ def main(snakemake):
     svg = "svg" if snakemake.params.svg else None
     with job_log(snakemake.log[0], job_name(snakemake)) as log, vector_copies(svg):
         try:
-            ind = read_netcdf(snakemake.input.sobol)
+            ind = read_netcdf(snakemake.input.indices)
             field = read_netcdf(snakemake.input.field)
             runs = read_netcdf(snakemake.input.runs, load=False)  # profiles of two runs only
         except Unreadable as exc:

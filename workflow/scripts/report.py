@@ -1,7 +1,7 @@
 """Rule `report`: write reports/<study>.md from the indices and figures of every track.
 
 The configuration it shows is the provenance of the indices (the slices recorded in
-sobol.nc along the DAG) with the study's name, tracks and track options.
+indices.nc along the DAG) with the study's name, tracks and track options.
 
 By hand: python workflow/scripts/report.py [--configfile FILE]
 """
@@ -35,7 +35,7 @@ def main(snakemake):
     svg = "svg" if p.svg else None
     with job_log(snakemake.log[0], job_name(snakemake)) as log, vector_copies(svg):
         try:
-            first = read_netcdf(inp.sobol[0])
+            first = read_netcdf(inp.indices[0])
         except Unreadable as exc:
             raise unreadable_error([exc]) from None
         config = provenance(
@@ -54,7 +54,7 @@ def main(snakemake):
             config=config,
             tracks=p.tracks,
             runs_paths=list(inp.runs),
-            sobol_paths=list(inp.sobol),
+            indices_paths=list(inp.indices),
             field_paths=list(inp.field),
             figure_dir=Path(inp.figures[0]).parent,
             scenarios=pairs,

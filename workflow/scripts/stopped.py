@@ -1,5 +1,5 @@
 """Rules `stopped_samples`, `stopped_track`: the results of the level where the doubling of
-sampling.until_ci stopped become the study's samples.nc, runs.nc, sobol.nc and sobol.csv
+sampling.until_ci stopped become the study's samples.nc, runs.nc, indices.nc and indices.csv
 (copies, written atomically; the level's files stay in results/<study>/levels/<n>/).
 
 Only through Snakemake: which level is known once the levels' decisions (checkpoints) are.

@@ -38,6 +38,24 @@ MAX_DTHETA = 0.25  # rad per Gauss-Legendre sub-interval
 _GL_T, _GL_W = np.polynomial.legendre.leggauss(8)
 
 
+def local_plane(lon, lat):
+    """The transforms WGS84 lon/lat <-> a local transverse Mercator plane (m, x east, y
+    north), centred on the middle of the data's bounding box (scale 1 on the central
+    meridian, so distances are true to ~1e-6 within 10 km): ``(forward, inverse)`` pyproj
+    Transformers (always x = lon, y = lat)."""
+    from pyproj import Transformer
+
+    lon0 = 0.5 * (np.min(lon) + np.max(lon))
+    lat0 = 0.5 * (np.min(lat) + np.max(lat))
+    tm = (
+        f"+proj=tmerc +lat_0={lat0:.10f} +lon_0={lon0:.10f} +k=1 +x_0=0 +y_0=0 "
+        "+ellps=WGS84 +units=m"
+    )
+    fwd = Transformer.from_crs("EPSG:4326", tm, always_xy=True)
+    inv = Transformer.from_crs(tm, "EPSG:4326", always_xy=True)
+    return fwd, inv
+
+
 def is_lonlat(crs) -> bool:
     return crs is not None and str(crs).strip().upper() in LONLAT_NAMES
 
@@ -124,13 +142,11 @@ def plan_of_track(track) -> xr.Dataset:
 
 def plan_from_lonlat(lon, lat, *, name: str = "") -> xr.Dataset:
     """Plan view of a WGS84 lon/lat polyline; station = chord length in the local transverse
-    Mercator plane of :func:`railslosh.track.polyline.project_lonlat` (as the track readers
-    count it), so the stations match a track loaded from the same points."""
-    from railslosh.track.polyline import project_lonlat
-
+    Mercator plane of :func:`local_plane` (as the track readers count it), so the stations
+    match a track loaded from the same points."""
     lon = np.asarray(lon, dtype=float)
     lat = np.asarray(lat, dtype=float)
-    px, py = project_lonlat(lon, lat)
+    px, py = (np.asarray(a, dtype=float) for a in local_plane(lon, lat)[0].transform(lon, lat))
     station = np.concatenate(([0.0], np.cumsum(np.hypot(np.diff(px), np.diff(py)))))
     return xr.Dataset(
         {

@@ -166,23 +166,13 @@ def track_from_polyline(
 
 # ---------------------------------------------------------------------- projection
 def project_lonlat(lon, lat) -> tuple[np.ndarray, np.ndarray]:
-    """Project WGS84 lon/lat (degrees) to a local transverse Mercator plane (m, x east, y north).
-
-    The projection is centred on the middle of the data's bounding box (scale 1 on
-    the central meridian), so distances are true to ~1e-6 within 10 km."""
-    from pyproj import Transformer
+    """Project WGS84 lon/lat (degrees) to the local transverse Mercator plane of
+    :func:`railslosh.track.planview.local_plane` (m, x east, y north)."""
+    from railslosh.track.planview import local_plane  # (xarray, only for lon/lat input)
 
     lon = np.asarray(lon, dtype=float)
     lat = np.asarray(lat, dtype=float)
-    lon0 = 0.5 * (np.min(lon) + np.max(lon))
-    lat0 = 0.5 * (np.min(lat) + np.max(lat))
-    tm = Transformer.from_crs(
-        "EPSG:4326",
-        f"+proj=tmerc +lat_0={lat0:.10f} +lon_0={lon0:.10f} "
-        "+k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m",
-        always_xy=True,
-    )
-    x, y = tm.transform(lon, lat)
+    x, y = local_plane(lon, lat)[0].transform(lon, lat)
     return np.asarray(x, dtype=float), np.asarray(y, dtype=float)
 
 

@@ -129,7 +129,7 @@ def geojson(field: xr.Dataset, path=None) -> dict:
     segment and rail with its statistics; CRS stated).  Both rails lie on the track's centre
     line (their property ``rail`` tells them apart): the 1.5 m between the rails is below a
     map's resolution, and the segments then lie on the input polyline."""
-    from railslosh.study.report.maps import segments_geojson
+    from railslosh.study.analysis.geojson import segments_geojson
 
     return segments_geojson(
         field, field, xy_of(field), field.attrs.get("crs", "local"), path=path, rail_offset=0.0

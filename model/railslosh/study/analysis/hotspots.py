@@ -31,7 +31,6 @@ import pandas as pd
 import xarray as xr
 
 from railslosh.errors import StudyError
-from railslosh.study.analysis.estimators import ROW_ELEMENTS, rows_of
 from railslosh.study.analysis.segment_indices import (
     RAILS,
     all_finite,
@@ -40,6 +39,7 @@ from railslosh.study.analysis.segment_indices import (
     raw_profile,
     segment_coords,
 )
+from railslosh.study.methods.estimators import ROW_ELEMENTS, rows_of
 
 QUANTILES = (0.05, 0.5, 0.95)
 

@@ -3,14 +3,14 @@
 The output of segment s on one rail is ``Y_s = ln(damage_profile_s)`` (damage in N^n;
 the logarithm makes the indices describe relative changes and tames the power law).
 For every segment and both rails, S1 and ST of every parameter are SALib's estimators
-(:mod:`railslosh.study.analysis.estimators`, equal to ``SALib.analyze.sobol.analyze`` on that
+(:mod:`railslosh.study.methods.estimators`, equal to ``SALib.analyze.sobol.analyze`` on that
 column); bootstrap CIs are computed for all segments or for ``ci_segments`` evenly
 spaced ones.  The aggregated (generalised) index of the whole profile of one rail
 (Lamboni, Monod & Makowski 2011; Gamboa, Janon, Klein & Lagnoux 2014) is
 
     S_agg,i = sum_s Var(Y_s) S_i,s / sum_s Var(Y_s) = sum_s V_i,s / sum_s V_s
 
-with the estimator pieces V_i,s, V_s of :func:`railslosh.study.analysis.estimators.sobol_pieces`
+with the estimator pieces V_i,s, V_s of :func:`railslosh.study.methods.estimators.sobol_pieces`
 (docs/field.md has the closed form).  Segments whose output is constant (up to rounding)
 get indices 0, are flagged in ``zero_variance`` and weigh 0 in the aggregate.
 """
@@ -21,7 +21,7 @@ import numpy as np
 import xarray as xr
 
 from railslosh.errors import StudyError
-from railslosh.study.analysis import estimators as est
+from railslosh.study.methods import estimators as est
 from railslosh.track.planview import as_plan, at_stations, is_lonlat
 
 RAILS = ("right", "left")

@@ -28,7 +28,7 @@ from pathlib import Path
 
 from railslosh.errors import UserError
 from railslosh.study.config.irregularity import check_irregularity
-from railslosh.study.config.sampling import check_sampling
+from railslosh.study.config.sampling import check_sampling, runs_per_base
 from railslosh.study.config.tracks import (  # noqa: F401  (re-exported)
     RESERVED_TRACK_NAMES,
     TRACK_NAME,
@@ -422,11 +422,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
 
 def n_runs(cfg: Mapping) -> int:
     """Runs of the design (as :func:`railslosh.study.design.n_runs_of`, without numpy)."""
-    s, d = cfg["sampling"], len(cfg["parameters"])
-    n = int(s["n"])
-    if s["method"] == "sobol":
-        return n * (2 * d + 2 if s["second_order"] else d + 2)
-    return n * (d + 1)
+    return int(cfg["sampling"]["n"]) * runs_per_base(cfg)
 
 
 def n_chunks(cfg: Mapping) -> int:

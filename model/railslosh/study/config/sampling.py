@@ -15,6 +15,9 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 
+from railslosh.errors import UserError
+from railslosh.study.methods import METHODS, method_of
+
 #: sampling keys of the stopping rule: they choose the levels, not the rows of the design
 STOPPING_KEYS = ("until_ci", "max_n")
 
@@ -24,23 +27,22 @@ def _power_of_two(n: int) -> bool:
 
 
 def check_sampling(sampling: Mapping, fail: Callable[[str], None]) -> None:
-    """What the schema cannot say about ``sampling``; ``fail(message)`` raises."""
-    method, n = sampling["method"], int(sampling["n"])
-    if method == "sobol" and not _power_of_two(n):
-        fail(f"sampling.n = {n}: the Sobol sequence needs a power of two (e.g. 256, 512, 1024)")
-    if method == "morris" and sampling.get("second_order"):
-        fail(
-            "sampling.second_order: only for method sobol "
-            "(Morris screening has no second-order indices)"
-        )
+    """What the schema cannot say about ``sampling`` (the method's own checks, then those of
+    the stopping rule); ``fail(message)`` raises."""
+    method, n = method_of(sampling), int(sampling["n"])
+    try:
+        method.check(sampling)
+    except UserError as exc:
+        fail(str(exc))
     until, max_n = sampling.get("until_ci"), sampling.get("max_n")
     if until is None and max_n is None:
         return
-    if method != "sobol":
+    if not method.NESTED:
         key = "until_ci" if until is not None else "max_n"
+        nested = ", ".join(m.NAME for m in METHODS.values() if m.NESTED)
         fail(
-            f"sampling.{key}: only for method sobol (the doubling of n stops on the confidence "
-            "intervals of the Sobol indices; a Morris design is not the prefix of a larger one)"
+            f"sampling.{key}: only for method {nested} (the doubling of n reuses the runs of "
+            f"the smaller design; a {method.NAME} design is not the prefix of a larger one)"
         )
     if until is None:
         fail("sampling.max_n: only with sampling.until_ci (the target it stops on)")
@@ -70,11 +72,9 @@ def levels(cfg: Mapping) -> list[int]:
 
 
 def runs_per_base(cfg: Mapping) -> int:
-    """Runs per base sample (as :func:`railslosh.study.methods.sobol.runs_per_base`)."""
-    s, d = cfg["sampling"], len(cfg["parameters"])
-    if s["method"] == "sobol":
-        return 2 * d + 2 if s.get("second_order") else d + 2
-    return d + 1
+    """Runs per base sample of the study's design (the method's ``runs_per_base``)."""
+    s = cfg["sampling"]
+    return method_of(s).runs_per_base(len(cfg["parameters"]), s)
 
 
 def chunk_ranges(cfg: Mapping) -> list[tuple[int, int]]:

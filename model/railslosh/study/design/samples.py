@@ -12,19 +12,15 @@ from railslosh.study.design.problem import StudyError, long_name_of, unit_of
 from railslosh.study.methods import method_of
 
 
-def check_sampling(sampling: Mapping) -> None:
-    method_of(sampling).check(sampling)
-
-
 def design(prob: dict, sampling: Mapping) -> np.ndarray:
     """The design matrix X (runs x parameters) from SALib."""
-    check_sampling(sampling)
+    method_of(sampling).check(sampling)
     return method_of(sampling).sample(prob, sampling)
 
 
 def n_runs_of(prob: dict, sampling: Mapping) -> int:
     """Number of runs the design will have, without drawing it."""
-    check_sampling(sampling)
+    method_of(sampling).check(sampling)
     return method_of(sampling).n_runs(prob, sampling)
 
 
@@ -75,20 +71,18 @@ def n_chunks(n_runs: int, chunk_size: int) -> int:
 def design_rows(parameters: Mapping, sampling: Mapping, start: int, stop: int) -> xr.Dataset:
     """Rows [start, stop) of the design (the runs of one chunk), as :func:`sample_dataset`.
 
-    A Sobol design of N base samples is the prefix of the design of every larger power of
-    two (scrambled Sobol sequence, the same seed, no skipped points), so the rows are drawn
-    from the smallest such design that covers them and do not depend on ``sampling["n"]``
-    (which may be absent).  Morris trajectories are not prefixes: their design is drawn with
-    ``sampling["n"]``."""
+    For a NESTED method (Sobol: a design of N base samples is the prefix of the design of
+    every larger power of two, scrambled Sobol sequence, the same seed, no skipped points)
+    the rows are drawn from the smallest design that covers them (the method's
+    ``covering_n``) and do not depend on ``sampling["n"]`` (which may be absent).  Morris
+    trajectories are not prefixes: their design is drawn with ``sampling["n"]``."""
     from railslosh.study.design.problem import problem
-    from railslosh.study.methods.sobol import runs_per_base
 
     prob = problem(parameters)
     spec = dict(sampling)
-    if spec.get("method", "sobol") == "sobol":
-        per = runs_per_base(prob["num_vars"], bool(spec.get("second_order", False)))
-        need = max(2, -(-int(stop) // per))
-        spec["n"] = 1 << (need - 1).bit_length()
+    method = method_of(spec)
+    if method.NESTED:
+        spec["n"] = method.covering_n(stop, method.runs_per_base(prob["num_vars"], spec))
     ds = sample_dataset(prob, spec).isel(run=slice(int(start), int(stop)))
     if ds.sizes["run"] != stop - start:
         raise StudyError(f"the design has no rows {start}..{stop - 1}")

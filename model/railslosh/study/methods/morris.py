@@ -3,22 +3,44 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from railslosh.errors import StudyError
 
+if TYPE_CHECKING:  # numpy is imported where it is used: the DAG reads this spec
+    import numpy as np
+
 NAME = "morris"
+#: what the report calls the method's indices
+TITLE = "elementary effects (Morris screening)"
+#: a design of 2n trajectories does not extend that of n
+NESTED = False
 INDICES = ("mu", "mu_star", "sigma", "mu_star_conf")
 
 
 def check(sampling: Mapping) -> None:
+    """What the schema cannot say about ``sampling`` (raises :class:`StudyError`)."""
     if int(sampling["n"]) < 2:
         raise StudyError(f"sampling.n = {int(sampling['n'])}: Morris needs at least 2 trajectories")
+    if sampling.get("second_order"):
+        raise StudyError(
+            "sampling.second_order: only for method sobol "
+            "(Morris screening has no second-order indices)"
+        )
+
+
+def runs_per_base(d: int, sampling: Mapping) -> int:
+    """Runs per trajectory of ``d`` parameters (one-at-a-time steps)."""
+    return d + 1
+
+
+def covering_n(rows: int, per_base: int) -> None:
+    """No smaller design holds a larger one's rows (NESTED is false)."""
+    return None
 
 
 def n_runs(prob: dict, sampling: Mapping) -> int:
-    return int(sampling["n"]) * (prob["num_vars"] + 1)
+    return int(sampling["n"]) * runs_per_base(prob["num_vars"], sampling)
 
 
 def sample(prob: dict, sampling: Mapping) -> np.ndarray:
@@ -42,6 +64,7 @@ def indices(
     conf_level: float = 0.95,
     seed: int = 0,
 ) -> dict[str, np.ndarray]:
+    import numpy as np
     from SALib.analyze import morris
 
     res = morris.analyze(
@@ -67,6 +90,8 @@ def analyse(
     analysis: Mapping,
     num_levels: int = 4,
 ):
+    import numpy as np
+
     d = prob["num_vars"]
     kw = dict(
         num_resamples=int(analysis["num_resamples"]),

@@ -4,12 +4,18 @@ and their convergence on the prefixes N/8, N/4, N/2, N of the design."""
 from __future__ import annotations
 
 from collections.abc import Mapping
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from railslosh.errors import StudyError
 
+if TYPE_CHECKING:  # numpy is imported where it is used: the DAG reads this spec
+    import numpy as np
+
 NAME = "sobol"
+#: what the report calls the method's indices
+TITLE = "variance-based (Sobol) indices"
+#: the design of 2n base samples extends that of n (scrambled Sobol sequence, one seed)
+NESTED = True
 INDEX_NAMES = {
     "S1": "first-order Sobol index",
     "ST": "total-order Sobol index",
@@ -19,6 +25,7 @@ INDEX_NAMES = {
 
 
 def check(sampling: Mapping) -> None:
+    """What the schema cannot say about ``sampling`` (raises :class:`StudyError`)."""
     n = int(sampling["n"])
     if n < 2 or n & (n - 1):
         raise StudyError(
@@ -26,12 +33,20 @@ def check(sampling: Mapping) -> None:
         )
 
 
-def runs_per_base(d: int, second_order: bool) -> int:
-    return 2 * d + 2 if second_order else d + 2
+def runs_per_base(d: int, sampling: Mapping) -> int:
+    """Runs per base sample of a design of ``d`` parameters (Saltelli's scheme)."""
+    return 2 * d + 2 if sampling.get("second_order", False) else d + 2
+
+
+def covering_n(rows: int, per_base: int) -> int:
+    """The smallest design (base samples) whose first ``rows`` runs are the rows of every
+    larger one: a power of two (at least 2)."""
+    need = max(2, -(-int(rows) // per_base))
+    return 1 << (need - 1).bit_length()
 
 
 def n_runs(prob: dict, sampling: Mapping) -> int:
-    return int(sampling["n"]) * runs_per_base(prob["num_vars"], sampling.get("second_order", False))
+    return int(sampling["n"]) * runs_per_base(prob["num_vars"], sampling)
 
 
 def sample(prob: dict, sampling: Mapping) -> np.ndarray:
@@ -57,6 +72,7 @@ def indices(
 ) -> dict[str, np.ndarray]:
     """SALib's Sobol analysis of one output.  The bootstrap is always seeded: SALib skips
     seeding for a falsy seed (0), so the seed goes in as a Generator."""
+    import numpy as np
     from SALib.analyze import sobol
 
     if np.var(y) == 0:
@@ -83,6 +99,8 @@ def bootstrap_index(n_base: int, num_resamples: int, seed: int) -> np.ndarray:
     """The (N, R) resample rows SALib draws in :func:`indices`: it is given
     ``np.random.default_rng(seed)`` and draws ``rng.integers(N, size=(N, R))`` (seeded for
     every seed, 0 included)."""
+    import numpy as np
+
     return np.random.default_rng(int(seed)).integers(n_base, size=(n_base, num_resamples))
 
 
@@ -92,11 +110,13 @@ def indices_of_columns(
     """:func:`indices` (first-order design) of every column of Y (runs, outputs) at once:
     S1, ST, S1_conf, ST_conf, each (outputs, d).
 
-    The estimators of :mod:`railslosh.study.analysis.estimators` (SALib's formulas, all columns and
+    The estimators of :mod:`railslosh.study.methods.estimators` (SALib's formulas, all columns and
     resamples in a few matrix products) on the resample rows of :func:`bootstrap_index`;
     a column that is constant up to rounding (which SALib would divide by a zero or
     rounding-level standard deviation) goes through :func:`indices` itself."""
-    from railslosh.study.analysis import estimators as est
+    import numpy as np
+
+    from railslosh.study.methods import estimators as est
 
     d = prob["num_vars"]
     Y = np.asarray(Y, dtype=float)
@@ -125,6 +145,8 @@ def convergence_prefixes(n_base: int) -> list[int]:
 
 
 def analyse(prob, X, ys: dict, names, n_base: int, second_order: bool, analysis: Mapping):
+    import numpy as np
+
     d = prob["num_vars"]
     kw = dict(
         num_resamples=int(analysis["num_resamples"]),
@@ -136,7 +158,7 @@ def analyse(prob, X, ys: dict, names, n_base: int, second_order: bool, analysis:
         **kw,
         "num_resamples": min(kw["num_resamples"], int(analysis["convergence_resamples"])),
     }
-    per_base = runs_per_base(d, second_order)
+    per_base = runs_per_base(d, {"second_order": second_order})
     prefixes = convergence_prefixes(n_base)
     n_out = len(names)
     S = {k: np.full((n_out, d), np.nan) for k in ("S1", "S1_conf", "ST", "ST_conf")}

@@ -12,6 +12,7 @@ import yaml
 
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.netcdf import git_revision, package_version
+from railslosh.study.methods import METHODS
 
 
 def _fmt(v, ci=None):
@@ -191,7 +192,7 @@ def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
     return md
 
 
-def scenarios_section(pair_list, sobol_paths, labels, figure, report_path) -> list[str]:
+def scenarios_section(pair_list, indices_paths, labels, figure, report_path) -> list[str]:
     """The smooth tracks beside their irregular scenarios: the liquid damping's indices (a
     table, and the bar figure drawn to ``figure`` if it is given)."""
     from railslosh.study.report.scenarios import PARAMETER, plot_side_by_side, side_by_side
@@ -200,7 +201,7 @@ def scenarios_section(pair_list, sobol_paths, labels, figure, report_path) -> li
         return []
     indices = {}
     for name in {n for pair in pair_list for n in pair}:
-        sp = next(p for p in sobol_paths if Path(p).parent.name == name)
+        sp = next(p for p in indices_paths if Path(p).parent.name == name)
         with xr.open_dataset(sp) as ind:
             indices[name] = ind.load()
     table = side_by_side(pair_list, indices, labels)
@@ -234,7 +235,7 @@ def write_report(
     config: dict,
     tracks: dict,
     runs_paths,
-    sobol_paths,
+    indices_paths,
     figure_dir,
     field_paths=(),
     scenarios=(),
@@ -254,15 +255,22 @@ def write_report(
         "from the configuration below. Do not edit: rerun `snakemake` to regenerate.",
         "",
     ]
+    method = METHODS[config["sampling"]["method"]]
     md += [
         "## What was computed",
         "",
         "For every track, a SALib design of the sampled parameters was run through the 2-DOF "
         "tank-car model (docs/model.md); the wheel forces were judged by the power law of "
-        "docs/damage.md; the indices below are variance-based (Sobol) sensitivity indices of "
+        f"docs/damage.md; the indices below are {method.TITLE} of "
         "each output with bootstrap confidence intervals "
-        f"({config['analysis']['conf_level']:.0%}). S1 is the share of the output's variance "
-        "explained by a parameter alone, ST includes all its interactions.",
+        f"({config['analysis']['conf_level']:.0%}). "
+        + (
+            "S1 is the share of the output's variance explained by a parameter alone, ST "
+            "includes all its interactions."
+            if method.NAME == "sobol"
+            else "mu_star is the mean absolute elementary effect of a parameter, sigma the "
+            "spread of its effects (interactions and non-linearity)."
+        ),
         "",
     ]
     md += [
@@ -275,11 +283,11 @@ def write_report(
         *sections,
     ]
     md += scenarios_section(
-        list(scenarios), sobol_paths, scenario_labels or {}, scenario_figure, path
+        list(scenarios), indices_paths, scenario_labels or {}, scenario_figure, path
     )
     for name in tracks:
         rp = next(p for p in runs_paths if Path(p).parent.name == name)
-        sp = next(p for p in sobol_paths if Path(p).parent.name == name)
+        sp = next(p for p in indices_paths if Path(p).parent.name == name)
         with xr.open_dataset(rp) as runs, xr.open_dataset(sp) as ind:
             runs = runs.drop_vars(["damage_profile"], errors="ignore").load()
             ind.load()

@@ -1,4 +1,5 @@
-"""Maps of the hot-spot statistics and field indices: GeoJSON and plan-view figures.
+"""Plan-view figures of the hot-spot statistics and field indices (the GeoJSON:
+:mod:`railslosh.study.analysis.geojson`).
 
 Conventions (docs/field.md):
 
@@ -19,168 +20,15 @@ Conventions (docs/field.md):
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import xarray as xr
 
 from railslosh.errors import StudyError
-from railslosh.io.atomic import atomic_write_text
 from railslosh.io.figures import pyplot, save_figure
+from railslosh.study.analysis.geojson import segment_polyline
 from railslosh.study.analysis.hotspots import quantile_name
 from railslosh.track.geometry import CURVE_THRESHOLD
 from railslosh.track.planview import as_plan, is_lonlat
-
-RAIL_OFFSET = 0.745  # m: half of the default contact arm (1.49 m)
-SIDE = {"right": -1.0, "left": 1.0}  # along the left normal
-
-
-def _local_plane(lon, lat):
-    """Forward and inverse transforms WGS84 <-> the readers' local transverse Mercator plane."""
-    from pyproj import Transformer
-
-    lon0 = 0.5 * (np.min(lon) + np.max(lon))
-    lat0 = 0.5 * (np.min(lat) + np.max(lat))
-    tm = (
-        f"+proj=tmerc +lat_0={lat0:.10f} +lon_0={lon0:.10f} +k=1 +x_0=0 +y_0=0 "
-        "+ellps=WGS84 +units=m"
-    )
-    fwd = Transformer.from_crs("EPSG:4326", tm, always_xy=True)
-    inv = Transformer.from_crs(tm, "EPSG:4326", always_xy=True)
-    return fwd, inv
-
-
-def rail_lines(xy, crs=None, *, rail_offset: float = RAIL_OFFSET) -> dict[str, tuple]:
-    """Per rail, (station, x, y) of the plan offset by ``rail_offset`` to that rail's side."""
-    s, x, y, crs = as_plan(xy, crs)
-    geo = is_lonlat(crs)
-    if geo:
-        fwd, inv = _local_plane(x, y)
-        px, py = (np.asarray(a, dtype=float) for a in fwd.transform(x, y))
-    else:
-        px, py = x, y
-    tx, ty = np.gradient(px, s), np.gradient(py, s)
-    norm = np.hypot(tx, ty)
-    nx, ny = -ty / norm, tx / norm  # left normal
-    out = {}
-    for rail, side in SIDE.items():
-        ox, oy = px + side * rail_offset * nx, py + side * rail_offset * ny
-        if geo:
-            ox, oy = (np.asarray(a, dtype=float) for a in inv.transform(ox, oy))
-        out[rail] = (s, ox, oy)
-    return out
-
-
-def segment_polyline(line: tuple, start: float, end: float) -> np.ndarray:
-    """(n, 2) points of ``line`` = (station, x, y) from station ``start`` to ``end``."""
-    s, x, y = line
-    if start < s[0] - 1e-6 or end > s[-1] + 1e-6:
-        raise StudyError(
-            f"the plan view ({s[0]:g}..{s[-1]:g} m) does not cover the segment {start:g}..{end:g} m"
-        )
-    inner = s[np.searchsorted(s, start, side="right") : np.searchsorted(s, end, side="left")]
-    ss = np.concatenate(([start], inner, [end]))
-    return np.column_stack((np.interp(ss, s, x), np.interp(ss, s, y)))
-
-
-def _py(v):
-    """JSON-ready Python value (NaN/inf -> None)."""
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, float) and not np.isfinite(v):
-        return None
-    return v
-
-
-def property_columns(stats: xr.Dataset, field: xr.Dataset | None, rail: str) -> dict:
-    """The GeoJSON properties of every segment of ``rail`` as columns (docs/field.md table)."""
-    s = stats.sel(rail=rail)
-    n = s.sizes["segment"]
-    cols = {
-        "rail": [rail] * n,
-        "segment": s["segment"].values,
-        "station_start": s["segment_start"].values,
-        "station_end": s["segment_end"].values,
-        "station_centre": s["segment_centre"].values,
-        "relative_damage_mean": s["relative_damage_mean"].values,
-    }
-    rel = s["relative_damage_quantile"].transpose("quantile", "segment").values
-    for i, q in enumerate(stats["quantile"].values):
-        cols[f"relative_damage_{quantile_name(q)}"] = rel[i]
-    for name in ("p_hot_spot", "p_top", "p_exceed", "dominant_parameter", "dominant_ST"):
-        if name in s:
-            cols[name] = s[name].values
-    if field is not None:
-        f = field.sel(rail=rail)
-        if f.sizes["segment"] != n:
-            raise StudyError("the field indices do not have the segments of the statistics")
-        for key in ("ST", "S1"):
-            v = f[key].transpose("segment", "parameter").values
-            for j, p in enumerate(field["parameter"].values):
-                cols[f"{key}_{p}"] = v[:, j]
-        cols["zero_variance"] = f["zero_variance"].values.astype(bool)
-    return {
-        k: [_py(x) for x in (v.tolist() if isinstance(v, np.ndarray) else v)]
-        for k, v in cols.items()
-    }
-
-
-def segment_properties(stats: xr.Dataset, field: xr.Dataset | None, rail: str, seg: int) -> dict:
-    """The GeoJSON properties of one segment and rail."""
-    return {k: v[seg] for k, v in property_columns(stats, field, rail).items()}
-
-
-def segments_geojson(
-    stats: xr.Dataset,
-    field: xr.Dataset | None,
-    xy,
-    crs: str | None = None,
-    *,
-    rail_offset: float = RAIL_OFFSET,
-    path=None,
-    digits: int | None = None,
-) -> dict:
-    """GeoJSON FeatureCollection: one LineString per segment and rail with its statistics.
-
-    ``path``: also write it there (atomically).  Coordinates are rounded to ``digits``
-    decimals (default 3 for metres, 8 for degrees: about 1 mm)."""
-    _, _, _, crs = as_plan(xy, crs)
-    geo = is_lonlat(crs)
-    digits = (8 if geo else 3) if digits is None else digits
-    lines = rail_lines(xy, crs, rail_offset=rail_offset)
-    features = []
-    for rail in [str(r) for r in stats["rail"].values]:
-        if rail not in lines:
-            raise StudyError(f"rail '{rail}' is not one of: {', '.join(SIDE)}")
-        cols = property_columns(stats, field, rail)
-        for k in range(stats.sizes["segment"]):
-            a = float(stats["segment_start"].values[k])
-            b = float(stats["segment_end"].values[k])
-            pts = np.round(segment_polyline(lines[rail], a, b), digits)
-            features.append(
-                {
-                    "type": "Feature",
-                    "geometry": {"type": "LineString", "coordinates": pts.tolist()},
-                    "properties": {key: v[k] for key, v in cols.items()},
-                }
-            )
-    fc = {
-        "type": "FeatureCollection",
-        "name": stats.attrs.get("track", "segments"),
-        "rail_offset_m": float(rail_offset),
-        "features": features,
-    }
-    if not geo:
-        fc["crs"] = {"type": "name", "properties": {"name": crs}}
-    if path is not None:
-        write_geojson(fc, path)
-    return fc
-
-
-def write_geojson(fc: dict, path):
-    """Write a FeatureCollection atomically (strict JSON: no NaN)."""
-    return atomic_write_text(path, json.dumps(fc, allow_nan=False, separators=(",", ":")) + "\n")
-
 
 # ------------------------------------------------------------------------------- figures
 

@@ -1,6 +1,6 @@
-"""Rule `sobol`: sensitivity indices of every configured output on one track.
+"""Rule `indices`: sensitivity indices of every configured output on one track.
 
-By hand: python workflow/scripts/sobol.py [--configfile FILE] [track=NAME]
+By hand: python workflow/scripts/indices.py [--configfile FILE] [track=NAME]
 """
 
 import json
@@ -51,5 +51,5 @@ def main(snakemake):
 
 if __name__ == "__main__":
     if "snakemake" not in globals():
-        snakemake = mock_snakemake("sobol", track="paper-path")
+        snakemake = mock_snakemake("indices", track="paper-path")
     main(snakemake)
