@@ -16,7 +16,6 @@ from railslosh.study.analysis.hotspots import (
     quantiles_over_runs,
     static_damage,
     top_hot_spots,
-    top_shares,
 )
 from railslosh.study.analysis.segment_indices import ci_selection, field_indices
 from railslosh.study.methods import estimators as est
@@ -30,6 +29,22 @@ from scipy.special import fresnel
 
 TOL = 1e-12
 NAMES = ["fill_level", "liquid_damping", "speed_kmh"]
+
+
+def top_shares(D: np.ndarray, k: int) -> np.ndarray:
+    """The dense reference of :func:`mean_top_shares`: per run and rail, each segment's share
+    of the k largest places (last axis = segment).
+
+    Segments above the k-th largest value get 1; the t segments equal to it share the
+    remaining ``k - (number above)`` places equally; so every row sums to k."""
+    n = D.shape[-1]
+    if not 1 <= k <= n:
+        raise ValueError(f"top {k} of {n} segments is not possible")
+    vk = np.partition(D, n - k, axis=-1)[..., n - k : n - k + 1]  # the k-th largest value
+    above = D > vk
+    tied = D == vk
+    left = k - above.sum(axis=-1, keepdims=True)
+    return above + tied * (left / tied.sum(axis=-1, keepdims=True))
 
 
 def salib(prob, y, seed, R=100, second=False):

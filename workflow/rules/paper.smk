@@ -3,6 +3,7 @@
 import os
 
 from railslosh.paper.figure_names import FIGURES as PAPER_FIGURES
+from railslosh.paper.figure_names import LABELS as PAPER_LABELS
 
 
 rule paper:
@@ -10,54 +11,16 @@ rule paper:
         track=STUDY["paper"]["track"],
     output:
         table=f"{REPORTS}/paper-reproduction.md",
-        fig3=report(
-            f"{REPORTS}/paper/fig3-free-response.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "Fig. 3 free response"},
-        ),
-        fig4_5=report(
-            f"{REPORTS}/paper/fig4-5-track.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "Figs. 4-5 track"},
-        ),
-        fig6=report(
-            f"{REPORTS}/paper/fig6-wheel-forces.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "Fig. 6 wheel forces"},
-        ),
-        fig7=report(
-            f"{REPORTS}/paper/fig7-sloshing-effect.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "Fig. 7 sloshing effect"},
-        ),
-        fig8=report(
-            f"{REPORTS}/paper/fig8-damage-distribution.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "Fig. 8 damage distribution"},
-        ),
-        fig9=report(
-            f"{REPORTS}/paper/fig9-max-min-ratio.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "Fig. 9 max/min ratio"},
-        ),
-        modal=report(
-            f"{REPORTS}/paper/modal-vs-paper.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "modal vs paper"},
-        ),
-        irregular=report(
-            f"{REPORTS}/paper/irregular-track.png",
-            caption="../report/paper.rst",
-            category="Paper reproduction",
-            labels={"figure": "irregular track"},
-        ),
+        # one PNG per figure of railslosh.paper.figure_names, in the HTML report
+        figures=[
+            report(
+                f"{REPORTS}/paper/{name}.png",
+                caption="../report/paper.rst",
+                category="Paper reproduction",
+                labels={"figure": label},
+            )
+            for name, label in PAPER_LABELS.items()
+        ],
         svg=expand(f"{REPORTS}/paper/{{name}}.svg", name=PAPER_FIGURES),
     log:
         # not under the study: the reproduction is the same for every study
@@ -69,7 +32,7 @@ rule paper:
         mem_mb=4000,
         runtime=30,
     params:
-        figures=lambda wildcards, output: os.path.dirname(output.fig3),
+        figures=lambda wildcards, output: os.path.dirname(output.figures[0]),
         speed_step_kmh=STUDY["paper"]["speed_step_kmh"],
     script:
         "../scripts/paper.py"

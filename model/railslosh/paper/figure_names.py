@@ -22,5 +22,18 @@ FIGURES = {
     ),
 }
 
+#: the short label of each figure in the HTML report (``snakemake --report``)
+LABELS = {
+    "fig3-free-response": "Fig. 3 free response",
+    "fig4-5-track": "Figs. 4-5 track",
+    "fig6-wheel-forces": "Fig. 6 wheel forces",
+    "fig7-sloshing-effect": "Fig. 7 sloshing effect",
+    "fig8-damage-distribution": "Fig. 8 damage distribution",
+    "fig9-max-min-ratio": "Fig. 9 max/min ratio",
+    "modal-vs-paper": "modal vs paper",
+    "irregular-track": "irregular track",
+}
+assert LABELS.keys() == FIGURES.keys()
+
 #: figures shown in their own section of the report, not in the list of figures
 IN_SECTIONS = ("irregular-track",)

@@ -78,27 +78,14 @@ def _static(runs: xr.Dataset, static, n_run: int, n_rail: int) -> np.ndarray:
     return s
 
 
-def top_shares(D: np.ndarray, k: int) -> np.ndarray:
-    """Per run and rail, each segment's share of the k largest places (last axis = segment).
-
-    Segments above the k-th largest value get 1; the t segments equal to it share the
-    remaining ``k - (number above)`` places equally; so every row sums to k."""
-    n = D.shape[-1]
-    if not 1 <= k <= n:
-        raise StudyError(f"top {k} of {n} segments is not possible")
-    vk = np.partition(D, n - k, axis=-1)[..., n - k : n - k + 1]  # the k-th largest value
-    above = D > vk
-    tied = D == vk
-    left = k - above.sum(axis=-1, keepdims=True)
-    return above + tied * (left / tied.sum(axis=-1, keepdims=True))
-
-
 def mean_top_shares(D: np.ndarray, k: int) -> np.ndarray:
-    """``top_shares(D, k).mean(axis=0)`` for D (run, rail, segment), to the last bit, without
-    the dense share array.  Shares are 1 except in runs where a tie at the k-th value
-    splits places; a segment never given such a fraction gets its count of runs / n_run
-    (the dense mean's sum of ones and zeros, exact); the others are summed run by run, as
-    the dense mean sums them (``np.cumsum`` along runs)."""
+    """Per rail and segment, the mean over runs of the segment's share of the k largest
+    places (segments above the k-th largest value get 1; the t segments equal to it share
+    the remaining ``k - (number above)`` places equally, so every run's shares sum to k),
+    without the dense (run, rail, segment) share array.  Shares are 1 except in runs where
+    a tie at the k-th value splits places; a segment never given such a fraction gets its
+    count of runs / n_run (the dense mean's sum of ones and zeros, exact); the others are
+    summed run by run, as the dense mean sums them (``np.cumsum`` along runs)."""
     n_run, n_rail, n = D.shape
     if not 1 <= k <= n:
         raise StudyError(f"top {k} of {n} segments is not possible")
