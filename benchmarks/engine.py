@@ -533,7 +533,7 @@ def main(argv=None):
     chunk_ns = chunk_s / chunk_steps * 1e9
     setup_share = stages["setup"] / chunk_s
     print(
-        f"\nwhole chunk (study.runner.run_chunk, {n_chunk} runs x 3 cargoes, measures and Dataset "
+        f"\nwhole chunk (study.design.run_chunk, {n_chunk} runs x 3 cargoes, measures and Dataset "
         f"included; best of {2 if quick else 5}): {chunk_s:.3f} s = {chunk_ns:.2f} ns per "
         f"run-station-cargo, {chunk_s / stages['engine']:.2f} x its engine time"
     )

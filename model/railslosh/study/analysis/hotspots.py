@@ -177,21 +177,9 @@ def hot_spot_stats(
     the units of damage_profile (N^n); None derives it per run with :func:`static_damage`.
     ``threshold``: relative damage for ``p_exceed`` (e.g. 2.0: twice the static damage).
     ``relative``: damage_profile / static (run, rail, segment) if already at hand (as in
-    :func:`railslosh.study.analysis.along_rail.spatial`); ``static`` is then not used."""
-    if relative is None:
-        D = checked_profile(runs, label="hot spots")  # refuses NaN, inf and <= 0 damage
-        n_run, n_rail, n_seg = D.shape
-        rel = D.astype(float) / _static(runs, static, n_run, n_rail)[:, :, None]
-    else:
-        D = raw_profile(runs, label="hot spots")
-        n_run, n_rail, n_seg = D.shape
-        if isinstance(relative, xr.DataArray):
-            relative = relative.transpose("run", "rail", "segment").values
-        rel = np.ascontiguousarray(relative, dtype=float)
-        if rel.shape != D.shape or not all_finite(rel, positive=True):
-            raise StudyError("hot spots: relative must be finite, > 0, of damage_profile's shape")
-    if D.dtype.kind != "f":
-        D = D.astype(float)  # ranked as stored: a float32 profile in float32
+    :func:`railslosh.study.analysis.along_rail.along_rail`); ``static`` is then not used."""
+    D, rel = _profiles(runs, static, relative)
+    n_run, n_rail, n_seg = D.shape
     q = np.asarray(quantiles, dtype=float)
     if q.ndim != 1 or np.any((q < 0) | (q > 1)):
         raise StudyError("hot spots: quantiles must be fractions in [0, 1]")
@@ -222,25 +210,7 @@ def hot_spot_stats(
             f"probability that {rel_name} exceeds {float(threshold):g}",
         )
     if field is not None:
-        ST = field["ST"].transpose("rail", "segment", "parameter")
-        if ST.shape[:2] != (n_rail, n_seg):
-            raise StudyError("hot spots: the field indices do not have the segments of the runs")
-        names = np.asarray(field["parameter"].values).astype(str)
-        j = np.argmax(ST.values, axis=-1)
-        dom = names[j]
-        if "zero_variance" in field:
-            dom = np.where(field["zero_variance"].transpose(*rs).values, "", dom)
-        data["dominant_parameter"] = data_var(
-            rs,
-            dom.astype(str),
-            "parameter with the largest total-order index ST in the segment",
-            None,
-        )
-        data["dominant_ST"] = data_var(
-            rs,
-            np.take_along_axis(ST.values, j[..., None], -1)[..., 0],
-            "ST of the dominant parameter",
-        )
+        data.update(_dominant(field, (n_rail, n_seg)))
     coords = segment_coords(runs, plan, crs)
     if plan is None and field is not None:
         for c in ("x", "y"):
@@ -262,6 +232,51 @@ def hot_spot_stats(
     )
     if threshold is not None:
         out.attrs["threshold"] = float(threshold)
+    return out
+
+
+def _profiles(runs: xr.Dataset, static, relative) -> tuple[np.ndarray, np.ndarray]:
+    """The damage profile D as ranked (float32 stays float32) and D / static as float64,
+    each (run, rail, segment), checked."""
+    if relative is None:
+        D = checked_profile(runs, label="hot spots")  # refuses NaN, inf and <= 0 damage
+        n_run, n_rail, _ = D.shape
+        rel = D.astype(float) / _static(runs, static, n_run, n_rail)[:, :, None]
+    else:
+        D = raw_profile(runs, label="hot spots")
+        if isinstance(relative, xr.DataArray):
+            relative = relative.transpose("run", "rail", "segment").values
+        rel = np.ascontiguousarray(relative, dtype=float)
+        if rel.shape != D.shape or not all_finite(rel, positive=True):
+            raise StudyError("hot spots: relative must be finite, > 0, of damage_profile's shape")
+    if D.dtype.kind != "f":
+        D = D.astype(float)  # ranked as stored: a float32 profile in float32
+    return D, rel
+
+
+def _dominant(field: xr.Dataset, shape) -> dict:
+    """The parameter with the largest ST per rail and segment ("" where constant)."""
+    rs = ("rail", "segment")
+    ST = field["ST"].transpose("rail", "segment", "parameter")
+    if ST.shape[:2] != tuple(shape):
+        raise StudyError("hot spots: the field indices do not have the segments of the runs")
+    names = np.asarray(field["parameter"].values).astype(str)
+    j = np.argmax(ST.values, axis=-1)
+    dom = names[j]
+    if "zero_variance" in field:
+        dom = np.where(field["zero_variance"].transpose(*rs).values, "", dom)
+    out = {}
+    out["dominant_parameter"] = data_var(
+        rs,
+        dom.astype(str),
+        "parameter with the largest total-order index ST in the segment",
+        None,
+    )
+    out["dominant_ST"] = data_var(
+        rs,
+        np.take_along_axis(ST.values, j[..., None], -1)[..., 0],
+        "ST of the dominant parameter",
+    )
     return out
 
 

@@ -206,26 +206,50 @@ def field_indices(
     Y = log_profile(runs, names)
     n, n_rail, n_seg = Y.shape
     N = est.n_base(n, d, second_order)
-    rails = [str(r) for r in runs["rail"].values] if "rail" in runs.coords else list(RAILS[:n_rail])
     cols = Y.reshape(n, n_rail * n_seg)
     rows = est.rows_of(cols)  # one row per (rail, segment): each output's runs contiguous
     S1, ST, pieces = est.first_total_pieces(rows, d, second_order, transposed=True)
     sel = ci_selection(n_seg, ci_segments)
+    r = est.resample_index(N, num_resamples, seed)
+    boot = dict(conf_level=conf_level, index=r, max_elements=max_elements)
+    c1, cT = _segment_cis(cols, d, (n_rail, n_seg), sel, second_order, **boot)
+    agg = _aggregates(rows, pieces, d, (n_rail, n_seg), second_order, **boot)
+    del rows
+    out = _field_dataset(runs, names, Y, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs)
+    out.attrs.update(
+        {
+            "title": "Sobol indices of ln(segment damage) along the rail (railslosh)",
+            "output": "ln(damage_profile)",
+            "estimators": "SALib 1.6 sobol: Saltelli 2010 (S1), Jansen (ST)",
+            "aggregate": "Lamboni et al. 2011, Gamboa et al. 2014: sum_s V_i,s / sum_s V_s",
+            "base_samples": N,
+            "num_resamples": int(r.shape[1]),
+            "conf_level": float(conf_level),
+            "bootstrap_seed": "none (NumPy global state)" if not seed else int(seed),
+            "ci_segments": "all" if ci_segments is None else int(sel.size),
+            "second_order_design": int(bool(second_order)),
+        }
+    )
+    return out
+
+
+def _segment_cis(cols, d: int, shape, sel, second_order: bool, **boot):
+    """Bootstrap CI half-widths (rail, segment, parameter) of S1 and ST at the segments
+    ``sel`` (NaN elsewhere)."""
+    n_rail, n_seg = shape
     c1 = np.full((n_rail, n_seg, d), np.nan)
     cT = np.full((n_rail, n_seg, d), np.nan)
-    r = est.resample_index(N, num_resamples, seed)
     if sel.size:
         which = (np.arange(n_rail)[:, None] * n_seg + sel[None, :]).ravel()
-        b1, bT = est.sobol_bootstrap(
-            cols[:, which],
-            d,
-            conf_level=conf_level,
-            index=r,
-            calc_second_order=second_order,
-            max_elements=max_elements,
-        )
+        b1, bT = est.sobol_bootstrap(cols[:, which], d, calc_second_order=second_order, **boot)
         c1[:, sel] = b1.reshape(n_rail, sel.size, d)
         cT[:, sel] = bT.reshape(n_rail, sel.size, d)
+    return c1, cT
+
+
+def _aggregates(rows, pieces, d: int, shape, second_order: bool, **boot) -> list[dict]:
+    """Per rail, the aggregated indices of the whole profile (and their CIs)."""
+    n_rail, n_seg = shape
     agg = []
     for i in range(n_rail):
         rail = slice(i * n_seg, (i + 1) * n_seg)
@@ -234,14 +258,19 @@ def field_indices(
                 rows[rail],
                 d,
                 second_order,
-                conf_level=conf_level,
-                index=r,
-                max_elements=max_elements,
                 pieces=est.Pieces(*(piece[rail] for piece in pieces)),
                 transposed=True,
+                **boot,
             )
         )
-    del rows
+    return agg
+
+
+def _field_dataset(runs, names, Y, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs):
+    """The field Dataset (docs/field.md's variables) of the pieces computed above."""
+    n, n_rail, n_seg = Y.shape
+    d = len(names)
+    rails = [str(r) for r in runs["rail"].values] if "rail" in runs.coords else list(RAILS[:n_rail])
     shape = (n_rail, n_seg, d)
     rsp, rs = ("rail", "segment", "parameter"), ("rail", "segment")
     ci = f"half-width of the {conf_level:g} bootstrap CI of"
@@ -284,19 +313,4 @@ def field_indices(
     coords = segment_coords(runs, plan, crs)
     coords["rail"] = ("rail", rails, {"long_name": "rail (right/left in the running direction)"})
     coords["parameter"] = ("parameter", names, {"long_name": "sampled parameter"})
-    out = xr.Dataset(data, coords=coords)
-    out.attrs.update(
-        {
-            "title": "Sobol indices of ln(segment damage) along the rail (railslosh)",
-            "output": "ln(damage_profile)",
-            "estimators": "SALib 1.6 sobol: Saltelli 2010 (S1), Jansen (ST)",
-            "aggregate": "Lamboni et al. 2011, Gamboa et al. 2014: sum_s V_i,s / sum_s V_s",
-            "base_samples": N,
-            "num_resamples": int(r.shape[1]),
-            "conf_level": float(conf_level),
-            "bootstrap_seed": "none (NumPy global state)" if not seed else int(seed),
-            "ci_segments": "all" if ci_segments is None else int(sel.size),
-            "second_order_design": int(bool(second_order)),
-        }
-    )
-    return out
+    return xr.Dataset(data, coords=coords)
