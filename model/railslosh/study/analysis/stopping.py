@@ -15,6 +15,8 @@ import json
 import math
 from collections.abc import Mapping, Sequence
 
+from railslosh.io.markdown import md_table
+
 
 def widest_ci(indices: Mapping[str, object]) -> dict:
     """The widest ``ST_conf`` over the analysed outputs (an output refused by the analysis
@@ -88,13 +90,15 @@ def stopping_lines(decisions: Sequence[Mapping], max_n: int) -> list[str]:
         + " The indices, figures and tables of this report are those of n = "
         f"{decisions[-1]['n']}.",
         "",
-        "| n | widest ST_conf | output | parameter | track | below until_ci |",
-        "|---|---|---|---|---|---|",
     ]
-    for d in decisions:
-        w = d["widest"]
-        md.append(
-            f"| {d['n']} | {_ci(w):.4f} | {w['output']} | {w['parameter']} | {w['track']} | "
-            f"{'yes' if d['met'] else 'no'} |"
-        )
-    return [*md, ""]
+    head = ["n", "widest ST_conf", "output", "parameter", "track", "below until_ci"]
+    body = [
+        [
+            str(d["n"]),
+            f"{_ci(d['widest']):.4f}",
+            *(str(d["widest"][k]) for k in ("output", "parameter", "track")),
+            "yes" if d["met"] else "no",
+        ]
+        for d in decisions
+    ]
+    return [*md, *md_table(head, body).splitlines(), ""]

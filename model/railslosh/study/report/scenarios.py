@@ -15,6 +15,8 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
+from railslosh.io.markdown import md_table
+
 #: the parameter whose indices are compared (the liquid's; the paper's question)
 PARAMETER = "liquid_damping"
 #: the irregularity factors, with what their index means
@@ -61,21 +63,21 @@ def side_by_side(
         lines += [
             f"**`{smooth}`: smooth, and `{rough}` ({label})**",
             "",
-            "| output | ST smooth | ST irregular | S1 smooth | S1 irregular | "
-            + " | ".join(f"ST {FACTOR_MEANING[f]}" for f in factors)
-            + " |",
-            "|---" * (5 + len(factors)) + "|",
         ]
-        for out in [str(o) for o in b["output"].values]:
-            cells = [
+        head = ["output", "ST smooth", "ST irregular", "S1 smooth", "S1 irregular"]
+        head += [f"ST {FACTOR_MEANING[f]}" for f in factors]
+        body = [
+            [
+                out,
                 _cell(a, out, parameter, "ST"),
                 _cell(b, out, parameter, "ST"),
                 _cell(a, out, parameter, "S1"),
                 _cell(b, out, parameter, "S1"),
                 *(_cell(b, out, f, "ST") for f in factors),
             ]
-            lines.append(f"| {out} | " + " | ".join(cells) + " |")
-        lines.append("")
+            for out in [str(o) for o in b["output"].values]
+        ]
+        lines += [*md_table(head, body).splitlines(), ""]
     return lines
 
 
