@@ -19,7 +19,9 @@ import numpy as np
 import xarray as xr
 
 from railslosh.errors import StudyError
-from railslosh.study.analysis.hotspots import hot_spot_stats, static_damage, top_hot_spots
+from railslosh.io.markdown import md_table
+from railslosh.study.analysis.curves import curve_table
+from railslosh.study.analysis.hotspots import hot_spot_stats, static_damage
 from railslosh.study.analysis.segment_indices import field_indices
 from railslosh.study.design.samples import problem_of
 from railslosh.track.planview import plan_from_lonlat, plan_of_track
@@ -136,15 +138,13 @@ def geojson(field: xr.Dataset, path=None) -> dict:
     )
 
 
-def hot_spot_table(field: xr.Dataset, rail: str = "right", k: int = 10) -> str:
-    """The top-k hot spots as a Markdown table."""
-    df = top_hot_spots(field, rail=rail, k=k)
-    cols = list(df.columns)
-    lines = ["| " + " | ".join(cols) + " |", "|---" * len(cols) + "|"]
-    for _, row in df.iterrows():
-        cells = [f"{v:.3g}" if isinstance(v, float) else str(v) for v in row.values]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+def hot_spot_table(field: xr.Dataset, rails=None, k: int = 10) -> str:
+    """The ``k`` most likely hot spots by curve (or straight) of ``rails`` (default both) as
+    a Markdown table (:func:`railslosh.study.analysis.curves.curve_table`)."""
+    head, *body = curve_table(field, k, rails=rails)
+    if not body:
+        return "No segment was the hot spot of any run."
+    return md_table(head, body)
 
 
 def refusal(field: xr.Dataset) -> str:

@@ -172,12 +172,11 @@ def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
         "same segment) for every segment; the aggregated total indices over the whole right "
         "rail (variance-weighted, docs/field.md): "
         + ", ".join(f"{p} {v:.2f}" for v, p in top)
-        + ". Top hot spots of the right rail "
-        "(p_hot_spot: probability of being the rail's most damaged segment; quantiles of the "
-        "relative damage; p_exceed: probability of exceeding "
-        f"{field.attrs.get('threshold', 2):g}):",
+        + ". The hot spots by curve (or straight), both rails: P(hot spot) is the "
+        "probability that the rail's most damaged segment lies in the element, the relative "
+        "damage (over static) is that of the element's worst segment, p50 and p95 over runs:",
         "",
-        hot_spot_table(field, "right", 10),
+        hot_spot_table(field, k=10),
         "",
         f"![Map: 95 % relative damage]({rel}/{name}-map-damage.png)",
         "",
