@@ -203,10 +203,12 @@ def test_field_indices_equal_salib_per_segment():
                     worst, np.max(np.abs(f[key].sel(rail=rail).isel(segment=s).values - ref[key]))
                 )
     assert worst < TOL
-    # the constant segment: zeros, flagged, no weight in the aggregate
+    # the constant segment: flagged, its indices masked (NaN), no weight in the aggregate
     z = f.sel(rail="left").isel(segment=7)
-    assert bool(z["zero_variance"]) and np.all(z["S1"] == 0) and np.all(z["ST_conf"] == 0)
-    assert int(f["zero_variance"].sum()) == 1
+    assert bool(z["zero_variance"]) and bool(z["indices_masked"])
+    assert np.all(np.isnan(z["S1"])) and np.all(np.isnan(z["ST_conf"]))
+    assert float(z["log_damage_sd"]) == 0.0
+    assert int(f["zero_variance"].sum()) == 1 and int(f["indices_masked"].sum()) == 1
 
 
 def test_ci_subsample_is_deterministic_and_exact():
@@ -546,7 +548,11 @@ def test_geojson_lines_follow_the_plan_and_carry_the_statistics(tmp_path):
         )
         assert pr["relative_damage_p95"] == float(hs["relative_damage_quantile"].sel(quantile=0.95))
         assert pr["dominant_parameter"] == str(hs["dominant_parameter"].values)
-        assert [pr[f"ST_{n}"] for n in NAMES] == fs["ST"].values.tolist()
+        # GeoJSON has no NaN: a masked index is null
+        assert [pr[f"ST_{n}"] for n in NAMES] == [
+            None if np.isnan(v) else v for v in fs["ST"].values.tolist()
+        ]
+        assert pr["indices_masked"] == bool(fs["indices_masked"])
     # endpoints at the segment ends: arc length of each centreline feature = 10 m
     p = np.array(centre["features"][30]["geometry"]["coordinates"])
     assert abs(np.sum(np.hypot(*np.diff(p, axis=0).T)) - 10.0) < 5e-3
@@ -587,3 +593,40 @@ def test_figures_are_written(tmp_path):
     ]
     assert sorted(p.suffix for p in out) == [".png"] * 3 + [".svg"] * 3
     assert all(p.stat().st_size > 1000 for p in out)
+
+
+# ------------------------------------------------------------------ where indices mean something
+def test_indices_masked_where_the_output_hardly_varies():
+    """A near-constant stretch (ln damage = 20 + 1e-4 x1 + 1e-4 x1 x2 on segments 20-29:
+    sd ~ 3e-5, well below 0.01) is masked: NaN indices, the flag, its sd; elsewhere the
+    indices are those computed without the mask (min_log_sd = 0), and the sd is the
+    estimators' variance's square root."""
+    prob, X = design(n=256)
+    runs = toy_runs(X, nseg=40)
+    dp = runs["damage_profile"].values.copy()
+    flat = 20 + 1e-4 * X[:, [0]] + 1e-4 * X[:, [0]] * X[:, [1]]
+    dp[:, 0, 20:30] = np.exp(flat)
+    runs = runs.assign(damage_profile=(("run", "rail", "segment"), dp))
+    f = field_indices(runs, prob, num_resamples=30, seed=2)
+    raw = field_indices(runs, prob, num_resamples=30, seed=2, min_log_sd=0.0)
+    m = f["indices_masked"].sel(rail="right").values
+    assert m[20:30].all() and not m[:20].any() and not m[30:].any()
+    assert not f["indices_masked"].sel(rail="left").values[np.arange(40) != 7].any()
+    assert np.isnan(f["ST"].sel(rail="right").isel(segment=slice(20, 30))).all()
+    assert np.isnan(f["S1_conf"].sel(rail="right").isel(segment=slice(20, 30))).all()
+    keep = ~f["indices_masked"]
+    for key in ("S1", "ST", "S1_conf", "ST_conf"):
+        np.testing.assert_array_equal(f[key].where(keep), raw[key].where(keep))
+    # the raw indices of the flat stretch are what the mask hides: a finite estimate
+    assert np.isfinite(raw["ST"].sel(rail="right").isel(segment=slice(20, 30))).all()
+    sd = f["log_damage_sd"].sel(rail="right").values
+    np.testing.assert_allclose(sd**2, f["log_damage_variance"].sel(rail="right"), rtol=1e-12)
+    y = flat[:, 0]
+    step = prob["num_vars"] + 2
+    ab = np.r_[y[0::step], y[step - 1 :: step]]
+    np.testing.assert_allclose(sd[25], np.std(ab), rtol=1e-6)
+    assert sd[25] < 1e-3 and sd[5] > 0.05
+    # the aggregate does not change: it weights each segment by its variance anyway
+    np.testing.assert_array_equal(f["ST_agg"], raw["ST_agg"])
+    with pytest.raises(StudyError, match="min_log_sd"):
+        field_indices(runs, prob, num_resamples=30, seed=2, min_log_sd=float("nan"))

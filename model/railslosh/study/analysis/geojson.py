@@ -102,6 +102,8 @@ def property_columns(stats: xr.Dataset, field: xr.Dataset | None, rail: str) -> 
             for j, p in enumerate(field["parameter"].values):
                 cols[f"{key}_{p}"] = v[:, j]
         cols["zero_variance"] = f["zero_variance"].values.astype(bool)
+        if "indices_masked" in f:  # the indices are null there (docs/field.md)
+            cols["indices_masked"] = f["indices_masked"].values.astype(bool)
     return {
         k: [_py(x) for x in (v.tolist() if isinstance(v, np.ndarray) else v)]
         for k, v in cols.items()

@@ -261,10 +261,11 @@ def _dominant(field: xr.Dataset, shape) -> dict:
     if ST.shape[:2] != tuple(shape):
         raise StudyError("hot spots: the field indices do not have the segments of the runs")
     names = np.asarray(field["parameter"].values).astype(str)
-    j = np.argmax(ST.values, axis=-1)
+    j = np.argmax(np.nan_to_num(ST.values, nan=-np.inf), axis=-1)
     dom = names[j]
-    if "zero_variance" in field:
-        dom = np.where(field["zero_variance"].transpose(*rs).values, "", dom)
+    flat = "indices_masked" if "indices_masked" in field else "zero_variance"
+    if flat in field:  # no dominant parameter where the output hardly varies
+        dom = np.where(field[flat].transpose(*rs).values, "", dom)
     out = {}
     out["dominant_parameter"] = data_var(
         rs,
@@ -274,7 +275,7 @@ def _dominant(field: xr.Dataset, shape) -> dict:
     )
     out["dominant_ST"] = data_var(
         rs,
-        np.take_along_axis(ST.values, j[..., None], -1)[..., 0],
+        np.where(dom == "", np.nan, np.take_along_axis(ST.values, j[..., None], -1)[..., 0]),
         "ST of the dominant parameter",
     )
     return out

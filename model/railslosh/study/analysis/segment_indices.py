@@ -178,6 +178,10 @@ def segment_coords(runs: xr.Dataset, plan=None, crs: str | None = None) -> dict:
     return coords
 
 
+#: the standard deviation of ln(segment damage) below which a segment's indices are masked
+MIN_LOG_SD = 0.01
+
+
 def field_indices(
     runs: xr.Dataset,
     problem: dict,
@@ -190,6 +194,7 @@ def field_indices(
     crs: str | None = None,
     second_order: bool = False,
     max_elements: int = est.MAX_ELEMENTS,
+    min_log_sd: float = MIN_LOG_SD,
 ) -> xr.Dataset:
     """S1, ST (and CIs) of ln(damage_profile) for every segment, rail and parameter.
 
@@ -200,7 +205,14 @@ def field_indices(
     (the others are NaN; ``ci_computed`` says which).  ``plan`` (a plan-view Dataset or
     (station, x, y), see :mod:`railslosh.track.planview`) adds x, y coordinates.  The
     aggregated indices (and their CIs) always use every segment.  ``second_order`` must be
-    the design's (it only changes the row layout)."""
+    the design's (it only changes the row layout).
+
+    Where the output hardly varies -- its standard deviation over the runs below
+    ``min_log_sd`` (ln units: 0.01 is a damage that changes by about 1 % between runs) --
+    the indices carry no information: estimator noise on a near-constant output gives sums
+    of ST far above 1.  They are masked there (NaN; ``indices_masked`` says where and
+    ``log_damage_sd`` by how much it varies; docs/field.md, "Where indices mean
+    something")."""
     names = _problem_names(problem)
     d = len(names)
     Y = log_profile(runs, names)
@@ -216,6 +228,7 @@ def field_indices(
     agg = _aggregates(rows, pieces, d, (n_rail, n_seg), second_order, **boot)
     del rows
     out = _field_dataset(runs, names, Y, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs)
+    out = mask_flat(out, min_log_sd)
     out.attrs.update(
         {
             "title": "Sobol indices of ln(segment damage) along the rail (railslosh)",
@@ -228,7 +241,37 @@ def field_indices(
             "bootstrap_seed": "none (NumPy global state)" if not seed else int(seed),
             "ci_segments": "all" if ci_segments is None else int(sel.size),
             "second_order_design": int(bool(second_order)),
+            "min_log_sd": float(min_log_sd),
         }
+    )
+    return out
+
+
+def mask_flat(field: xr.Dataset, min_log_sd: float = MIN_LOG_SD) -> xr.Dataset:
+    """``field`` with the per-segment indices (S1, ST and their CIs) set to NaN where the
+    standard deviation of ln(segment damage) over the A and B runs is below ``min_log_sd``
+    (constant segments included), and the variables ``log_damage_sd`` and
+    ``indices_masked``."""
+    if not (np.isfinite(min_log_sd) and min_log_sd >= 0):
+        raise StudyError(f"field.min_log_sd = {min_log_sd}: must be finite and >= 0")
+    sd = np.sqrt(np.maximum(field["log_damage_variance"], 0.0))
+    masked = (sd < min_log_sd) | field["zero_variance"].astype(bool)
+    out = field.copy()
+    for key in ("S1", "ST", "S1_conf", "ST_conf"):
+        out[key] = field[key].where(~masked)
+        out[key].attrs = dict(field[key].attrs)
+    out["log_damage_sd"] = data_var(
+        ("rail", "segment"),
+        sd.transpose("rail", "segment").values,
+        "standard deviation of ln(segment damage) over the A and B runs",
+        "1",
+    )
+    out["indices_masked"] = data_var(
+        ("rail", "segment"),
+        masked.transpose("rail", "segment").values,
+        f"True where ln(segment damage) varies too little for its indices to be read "
+        f"(sd < {min_log_sd:g}: S1, ST and their CIs are NaN)",
+        None,
     )
     return out
 

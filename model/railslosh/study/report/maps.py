@@ -142,7 +142,7 @@ def plot_dominant_map(
     ax.add_collection(LineCollection(segs, colors=[colour[d] for d in dom], linewidths=3))
     handles = [Line2D([], [], color=colour[n], lw=3, label=n) for n in names]
     if "" in set(dom):
-        handles.append(Line2D([], [], color=colour[""], lw=3, label="constant output"))
+        handles.append(Line2D([], [], color=colour[""], lw=3, label="varies too little (masked)"))
     ax.legend(handles=handles, loc="best", fontsize=8, title="parameter")
     ax.autoscale_view()
     return save_figure(fig, path)
@@ -211,6 +211,11 @@ def plot_along_track(
             alpha=0.85,
         )
         ax2.set_ylabel("total-order index ST [-], stacked")
+        if "indices_masked" in f and bool(f["indices_masked"].any()):
+            ax2.set_title(
+                "blank: segments whose damage varies too little for indices (docs/field.md)",
+                fontsize=8,
+            )
         ax2.legend(fontsize=8, loc="upper right", ncol=min(4, len(names)))
     if station is not None and curvature is not None:
         for i, (a, b) in enumerate(curve_spans(station, curvature)):
