@@ -132,13 +132,14 @@ def test_ishigami_close_to_analytic_and_blocks_do_not_matter():
 
 
 def test_resample_index_is_salibs_draw():
-    np.testing.assert_array_equal(
-        est.resample_index(64, 10, 7), np.random.default_rng(7).integers(64, size=(64, 10))
-    )
-    np.random.seed(3)  # SALib's seed 0/None: the legacy global state
-    a = est.resample_index(64, 10, 0)
-    np.random.seed(3)
-    np.testing.assert_array_equal(a, np.random.randint(64, size=(64, 10)))
+    # SALib given np.random.default_rng(seed) draws rng.integers(N, size=(N, R)): every
+    # seed, 0 included, is reproducible
+    for seed in (7, 0):
+        np.testing.assert_array_equal(
+            est.resample_index(64, 10, seed),
+            np.random.default_rng(seed).integers(64, size=(64, 10)),
+        )
+    np.testing.assert_array_equal(est.resample_index(64, 10, None), est.resample_index(64, 10, 0))
 
 
 def test_constant_output_gives_zero_and_is_flagged():

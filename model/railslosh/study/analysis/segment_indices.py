@@ -199,13 +199,13 @@ def field_indices(
     """S1, ST (and CIs) of ln(damage_profile) for every segment, rail and parameter.
 
     ``runs`` is a study's ``runs.nc`` (runs in SALib's design order); ``problem`` the SALib
-    problem dict (``samples.attrs["problem"]``).  ``seed`` is passed to the bootstrap as
-    SALib uses it: a truthy int gives reproducible CIs, 0 or None draw from NumPy's global
-    state.  ``ci_segments``: None for CIs everywhere, or a count of evenly spaced segments
-    (the others are NaN; ``ci_computed`` says which).  ``plan`` (a plan-view Dataset or
-    (station, x, y), see :mod:`railslosh.track.planview`) adds x, y coordinates.  The
-    aggregated indices (and their CIs) always use every segment.  ``second_order`` must be
-    the design's (it only changes the row layout).
+    problem dict (``samples.attrs["problem"]``).  ``seed`` seeds the bootstrap's resample
+    rows (:func:`railslosh.study.methods.estimators.resample_index`; None as 0).
+    ``ci_segments``: None for CIs everywhere, or a count of evenly spaced segments (the
+    others are NaN; ``ci_computed`` says which).  ``plan`` (a plan-view Dataset or (station,
+    x, y), see :mod:`railslosh.track.planview`) adds x, y coordinates.  The aggregated
+    indices (and their CIs) always use every segment.  ``second_order`` must be the design's
+    (it only changes the row layout).
 
     Where the output hardly varies -- its standard deviation over the runs below
     ``min_log_sd`` (ln units: 0.01 is a damage that changes by about 1 % between runs) --
@@ -238,7 +238,7 @@ def field_indices(
             "base_samples": N,
             "num_resamples": int(r.shape[1]),
             "conf_level": float(conf_level),
-            "bootstrap_seed": "none (NumPy global state)" if not seed else int(seed),
+            "bootstrap_seed": int(seed or 0),
             "ci_segments": "all" if ci_segments is None else int(sel.size),
             "second_order_design": int(bool(second_order)),
             "min_log_sd": float(min_log_sd),

@@ -217,15 +217,16 @@ def sobol_first_total(
 
 
 def resample_index(N: int, num_resamples: int, seed=None) -> np.ndarray:
-    """The (N, num_resamples) bootstrap row indices exactly as SALib 1.6 draws them.
+    """The (N, num_resamples) bootstrap row indices: ``np.random.default_rng(seed)
+    .integers(N, size=(N, R))``, seeded for every seed (0 and None as 0).
 
-    SALib: ``np.random.default_rng(seed).integers(N, size=(N, R))`` if ``seed`` is truthy,
-    else the legacy global ``np.random.randint(N, size=(N, R))`` -- so seed 0 (or None)
-    is *not* reproducible unless ``np.random.seed`` was called first."""
+    These are SALib 1.6's rows when it is given ``np.random.default_rng(seed)`` as its seed,
+    as :func:`railslosh.study.methods.sobol.indices` does (SALib itself seeds only a truthy
+    int seed and otherwise draws from NumPy's legacy global state, which this project never
+    relies on: every bootstrap of a study is reproducible)."""
     if num_resamples < 2:
         raise StudyError(f"num_resamples must be >= 2 for a bootstrap CI, got {num_resamples}")
-    draw = np.random.default_rng(seed).integers if seed else np.random.randint
-    return draw(N, size=(N, num_resamples))
+    return np.random.default_rng(int(seed or 0)).integers(N, size=(N, num_resamples))
 
 
 def _counts(r: np.ndarray, k0: int, k1: int) -> np.ndarray:

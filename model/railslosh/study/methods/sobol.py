@@ -95,15 +95,6 @@ def indices(
     return {k: np.asarray(v) for k, v in res.items() if k in keep}
 
 
-def bootstrap_index(n_base: int, num_resamples: int, seed: int) -> np.ndarray:
-    """The (N, R) resample rows SALib draws in :func:`indices`: it is given
-    ``np.random.default_rng(seed)`` and draws ``rng.integers(N, size=(N, R))`` (seeded for
-    every seed, 0 included)."""
-    import numpy as np
-
-    return np.random.default_rng(int(seed)).integers(n_base, size=(n_base, num_resamples))
-
-
 def indices_of_columns(
     prob: dict, Y: np.ndarray, *, num_resamples: int, conf_level: float = 0.95, seed: int = 0
 ) -> dict[str, np.ndarray]:
@@ -111,7 +102,8 @@ def indices_of_columns(
     S1, ST, S1_conf, ST_conf, each (outputs, d).
 
     The estimators of :mod:`railslosh.study.methods.estimators` (SALib's formulas, all columns and
-    resamples in a few matrix products) on the resample rows of :func:`bootstrap_index`;
+    resamples in a few matrix products) on the resample rows of
+    :func:`railslosh.study.methods.estimators.resample_index`;
     a column that is constant up to rounding (which SALib would divide by a zero or
     rounding-level standard deviation) goes through :func:`indices` itself."""
     import numpy as np
@@ -122,7 +114,7 @@ def indices_of_columns(
     Y = np.asarray(Y, dtype=float)
     N = est.n_base(Y.shape[0], d)
     S1, ST = est.sobol_first_total(Y, d)
-    r = bootstrap_index(N, num_resamples, seed)
+    r = est.resample_index(N, num_resamples, seed)
     c1, cT = est.sobol_bootstrap(Y, d, conf_level=conf_level, index=r)
     out = {"S1": S1, "ST": ST, "S1_conf": c1, "ST_conf": cT}
     for i in np.flatnonzero(est.zero_variance(Y)):
