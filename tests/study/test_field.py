@@ -17,7 +17,7 @@ from railslosh.study.analysis.hotspots import (
     static_damage,
     top_hot_spots,
 )
-from railslosh.study.analysis.segment_indices import ci_selection, field_indices
+from railslosh.study.analysis.segment_indices import MIN_LOG_SD, ci_selection, field_indices
 from railslosh.study.methods import estimators as est
 from railslosh.study.report.maps import plot_along_track, plot_dominant_map, plot_map
 from railslosh.track.geometry import track_from_arrays
@@ -599,7 +599,7 @@ def test_figures_are_written(tmp_path):
 # ------------------------------------------------------------------ where indices mean something
 def test_indices_masked_where_the_output_hardly_varies():
     """A near-constant stretch (ln damage = 20 + 1e-4 x1 + 1e-4 x1 x2 on segments 20-29:
-    sd ~ 3e-5, well below 0.01) is masked: NaN indices, the flag, its sd; elsewhere the
+    sd ~ 3e-5, well below MIN_LOG_SD) is masked: NaN indices, the flag, its sd; elsewhere the
     indices are those computed without the mask (min_log_sd = 0), and the sd is the
     estimators' variance's square root."""
     prob, X = design(n=256)
@@ -626,7 +626,7 @@ def test_indices_masked_where_the_output_hardly_varies():
     step = prob["num_vars"] + 2
     ab = np.r_[y[0::step], y[step - 1 :: step]]
     np.testing.assert_allclose(sd[25], np.std(ab), rtol=1e-6)
-    assert sd[25] < 1e-3 and sd[5] > 0.05
+    assert sd[25] < 1e-3 < MIN_LOG_SD < np.min(sd[np.r_[0:20, 30:40]])
     # the aggregate does not change: it weights each segment by its variance anyway
     np.testing.assert_array_equal(f["ST_agg"], raw["ST_agg"])
     with pytest.raises(StudyError, match="min_log_sd"):

@@ -178,8 +178,10 @@ def segment_coords(runs: xr.Dataset, plan=None, crs: str | None = None) -> dict:
     return coords
 
 
-#: the standard deviation of ln(segment damage) below which a segment's indices are masked
-MIN_LOG_SD = 0.01
+#: the standard deviation of ln(segment damage) below which a segment's indices are masked:
+#: 0.05 is a damage that varies by about 5 % between runs, a wheel force by 1.5 % (n = 3.5),
+#: below what the 2-DOF model resolves (docs/field.md, "Where indices mean something")
+MIN_LOG_SD = 0.05
 
 
 def field_indices(
@@ -208,7 +210,7 @@ def field_indices(
     (it only changes the row layout).
 
     Where the output hardly varies -- its standard deviation over the runs below
-    ``min_log_sd`` (ln units: 0.01 is a damage that changes by about 1 % between runs) --
+    ``min_log_sd`` (ln units: 0.05 is a damage that changes by about 5 % between runs) --
     the indices carry no information: estimator noise on a near-constant output gives sums
     of ST far above 1.  They are masked there (NaN; ``indices_masked`` says where and
     ``log_damage_sd`` by how much it varies; docs/field.md, "Where indices mean
