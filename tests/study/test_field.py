@@ -513,6 +513,12 @@ def _plan():
     return st, kap, plan_view_dataset(st, kap)
 
 
+def _shape(feature):
+    from shapely.geometry import shape
+
+    return shape(feature["geometry"])
+
+
 def test_geojson_lines_follow_the_plan_and_carry_the_statistics(tmp_path):
     prob, X = design(n=32)
     st, kap, plan = _plan()
@@ -520,16 +526,34 @@ def test_geojson_lines_follow_the_plan_and_carry_the_statistics(tmp_path):
     f = field_indices(runs, prob, num_resamples=20, seed=2, plan=plan)
     h = hot_spot_stats(runs, static=np.exp(20.0), field=f, threshold=2.0)
     path = tmp_path / "segments.geojson"
-    fc = segments_geojson(h, f, plan, path=path)
+    # a local plan has no place on the Earth: no GeoJSON without a georeference
+    with pytest.raises(StudyError, match="origin"):
+        segments_geojson(h, f, plan)
+    origin = {"lon": 9.3767, "lat": 47.4245, "bearing_deg": 30.0}
+    fc = segments_geojson(h, f, plan, path=path, origin=origin)
     assert json.loads(path.read_text()) == fc
-    assert fc["crs"]["properties"]["name"] == "local" and len(fc["features"]) == 120
+    assert "crs" not in fc and len(fc["features"]) == 120  # RFC 7946: WGS84 lon/lat
+    # read back with geopandas and turned into the plan's frame: the tmerc plane of the
+    # origin, rotated by the bearing (x = E sin b + N cos b, y = -E cos b + N sin b)
+    import geopandas as gpd
+
+    gdf = gpd.read_file(path)
+    assert gdf.crs.to_epsg() == 4326 and len(gdf) == 120
+    tm = f"+proj=tmerc +lat_0={origin['lat']} +lon_0={origin['lon']} +k=1 +ellps=WGS84 +units=m"
+    b = np.radians(origin["bearing_deg"])
+
+    def local(geom):
+        c = np.asarray(gpd.GeoSeries([geom], crs=4326).to_crs(tm).iloc[0].coords)
+        E, N = c[:, 0], c[:, 1]
+        return np.c_[E * np.sin(b) + N * np.cos(b), -E * np.cos(b) + N * np.sin(b)]
+
     x, y = plan["x"].values, plan["y"].values
-    centre = segments_geojson(h, f, plan, rail_offset=0.0)
-    for feat0, feat in zip(centre["features"], fc["features"], strict=True):
-        p0 = np.array(feat0["geometry"]["coordinates"])
-        p = np.array(feat["geometry"]["coordinates"])
-        assert np.max(_distance_to_polyline(p0, x, y)) < 0.5
-        assert np.max(_distance_to_polyline(p0, x, y)) < 2e-3  # coordinates rounded to mm
+    centre = segments_geojson(h, f, plan, rail_offset=0.0, origin=origin)
+    for k, (feat0, feat) in enumerate(zip(centre["features"], fc["features"], strict=True)):
+        p0 = local(_shape(feat0))
+        p = local(gdf.geometry.iloc[k])
+        assert feat["properties"]["segment"] == gdf["segment"].iloc[k]
+        assert np.max(_distance_to_polyline(p0, x, y)) < 2e-3  # 8 decimals of a degree: ~1 mm
         dist = _distance_to_polyline(p, x, y)
         np.testing.assert_allclose(dist, RAIL_OFFSET, atol=3e-3)
         # right rail on the right of the running direction: cross(tangent, offset) < 0
@@ -555,7 +579,7 @@ def test_geojson_lines_follow_the_plan_and_carry_the_statistics(tmp_path):
         ]
         assert pr["indices_masked"] == bool(fs["indices_masked"])
     # endpoints at the segment ends: arc length of each centreline feature = 10 m
-    p = np.array(centre["features"][30]["geometry"]["coordinates"])
+    p = local(_shape(centre["features"][30]))
     assert abs(np.sum(np.hypot(*np.diff(p, axis=0).T)) - 10.0) < 5e-3
 
 

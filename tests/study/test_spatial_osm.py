@@ -1,5 +1,6 @@
 """Along the rail on a real OpenStreetMap line (St. Poelten, ../shared; skipped where absent):
-the GeoJSON's segments lie on the input polyline and carry field.nc's numbers."""
+the GeoJSON, read back with geopandas, has both rails beside the OSM way and carries field.nc's
+numbers."""
 
 from pathlib import Path
 
@@ -8,7 +9,6 @@ import pytest
 import xarray as xr
 from railslosh.study.analysis.along_rail import along_rail, geojson
 from railslosh.study.design import problem, run_chunk, sample_dataset
-from railslosh.track.polyline import project_lonlat
 from railslosh.track.readers import load_track
 from railslosh.track.store import read_track_netcdf, write_track_netcdf
 
@@ -22,16 +22,6 @@ OSM = (
 pytestmark = pytest.mark.skipif(
     not OSM.exists(), reason="../shared/tracks (OSM St. Poelten) not present"
 )
-
-
-def _distance_to_polyline(px, py, x, y):
-    """Distance of points (px, py) to the polyline (x, y), by exact point-segment distances."""
-    ax, ay, bx, by = x[:-1], y[:-1], x[1:], y[1:]
-    dx, dy = bx - ax, by - ay
-    L2 = np.maximum(dx * dx + dy * dy, 1e-30)
-    t = np.clip(((px[:, None] - ax) * dx + (py[:, None] - ay) * dy) / L2, 0.0, 1.0)
-    qx, qy = ax + t * dx, ay + t * dy
-    return np.sqrt((px[:, None] - qx) ** 2 + (py[:, None] - qy) ** 2).min(axis=1)
 
 
 def test_osm_segments_lie_on_the_input_polyline_and_match_field(tmp_path):
@@ -49,17 +39,34 @@ def test_osm_segments_lie_on_the_input_polyline_and_match_field(tmp_path):
     runs = run_chunk(track, samples, 0, samples.sizes["run"])
     field = along_rail(runs, samples, track, analysis={"convergence_resamples": 20, "seed": 1})
     assert field.attrs["refused"] == "" and field.attrs["crs"] != "local"
-    fc = geojson(field, path=tmp_path / "segments.geojson")
+    path = tmp_path / "segments.geojson"
+    fc = geojson(field, path=path)
+    assert "crs" not in fc  # RFC 7946: WGS84 lon/lat, no crs member
+    # read back as a GIS reads it: geopandas, in a metric plane around the line
+    import geopandas as gpd
+    from shapely.geometry import LineString, Point
+
+    gdf = gpd.read_file(path)
+    assert gdf.crs is not None and gdf.crs.to_epsg() == 4326
+    assert len(gdf) == len(fc["features"]) and set(gdf["rail"]) == {"right", "left"}
     lon, lat = track.lonlat[:, 0], track.lonlat[:, 1]
-    seg_lon = np.concatenate(
-        [np.asarray(f["geometry"]["coordinates"])[:, 0] for f in fc["features"]]
-    )
-    seg_lat = np.concatenate(
-        [np.asarray(f["geometry"]["coordinates"])[:, 1] for f in fc["features"]]
-    )
-    x, y = project_lonlat(np.r_[lon, seg_lon], np.r_[lat, seg_lat])  # one local plane for both
-    d = _distance_to_polyline(x[lon.size :], y[lon.size :], x[: lon.size], y[: lon.size])
-    assert d.max() < 0.5, d.max()
+    lon0, lat0 = 0.5 * (lon.min() + lon.max()), 0.5 * (lat.min() + lat.max())
+    metric = f"+proj=tmerc +lat_0={lat0} +lon_0={lon0} +k=1 +ellps=WGS84 +units=m"
+    way = gpd.GeoSeries([LineString(np.c_[lon, lat])], crs=4326).to_crs(metric).iloc[0]
+    rails = gdf.to_crs(metric)
+    for rail, side in (("right", -1.0), ("left", 1.0)):
+        pts = [Point(c) for g in rails[rails["rail"] == rail].geometry for c in g.coords]
+        d = np.array([way.distance(p) for p in pts[::7]])
+        # each rail half the contact arm (0.745 m) beside the OSM way: within 1 m of it
+        assert d.max() < 1.0 and abs(np.median(d) - 0.745) < 0.01, (rail, d.max())
+        # on its own side: the right rail to the right of the running direction
+        g = rails[rails["rail"] == rail].geometry.iloc[len(pts) // 40]
+        c = np.asarray(g.coords)
+        q = way.interpolate(way.project(Point(c[0])))
+        q2 = way.interpolate(way.project(Point(c[0])) + 1.0)
+        t = np.array([q2.x - q.x, q2.y - q.y])
+        o = c[0] - np.array([q.x, q.y])
+        assert np.sign(t[0] * o[1] - t[1] * o[0]) == side
     # the properties are field.nc's numbers (written and read back)
     field.to_netcdf(tmp_path / "field.nc")
     with xr.open_dataset(tmp_path / "field.nc") as stored:

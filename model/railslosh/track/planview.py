@@ -56,6 +56,51 @@ def local_plane(lon, lat):
     return fwd, inv
 
 
+def georeference(plan, origin) -> xr.Dataset:
+    """A local plan view (metres, from (0, 0) along +x, +y to the left) placed on the Earth:
+    ``origin`` = ``{"lon": deg, "lat": deg, "bearing_deg": deg}`` puts the plan's start at
+    (lon, lat) with its first heading at ``bearing_deg`` clockwise from north.  The plan is
+    rotated into east/north (E = x sin b - y cos b, N = x cos b + y sin b) in the transverse
+    Mercator plane centred on the origin (scale 1 there: lengths true to 1e-6 within 9 km
+    of it, 1e-5 within 28 km) and transformed to WGS84 lon/lat; the stations are kept."""
+    from pyproj import Transformer
+
+    s, x, y, crs = as_plan(plan)
+    if is_lonlat(crs):
+        raise TrackError("georeference: the plan view is in lon/lat already")
+    try:
+        lon0, lat0 = float(origin["lon"]), float(origin["lat"])
+        b = np.radians(float(origin.get("bearing_deg", 0.0)))
+    except (KeyError, TypeError, ValueError):
+        raise TrackError(
+            "origin: expected {lon: degrees, lat: degrees, bearing_deg: degrees clockwise "
+            f"from north}}, got {origin!r}"
+        ) from None
+    if not (-180 <= lon0 <= 180 and -90 < lat0 < 90 and np.isfinite(b)):
+        raise TrackError(f"origin: lon {lon0:g}, lat {lat0:g} are not a place on the Earth")
+    east = x * np.sin(b) - y * np.cos(b)
+    north = x * np.cos(b) + y * np.sin(b)
+    tm = (
+        f"+proj=tmerc +lat_0={lat0:.10f} +lon_0={lon0:.10f} +k=1 +x_0=0 +y_0=0 "
+        "+ellps=WGS84 +units=m"
+    )
+    lon, lat = Transformer.from_crs(tm, "EPSG:4326", always_xy=True).transform(east, north)
+    name = plan.attrs.get("track", "") if isinstance(plan, xr.Dataset) else ""
+    return xr.Dataset(
+        {
+            "x": ("station", np.asarray(lon), {"units": "degrees_east", "long_name": "longitude"}),
+            "y": ("station", np.asarray(lat), {"units": "degrees_north", "long_name": "latitude"}),
+        },
+        coords={"station": ("station", s, {"units": "m", "long_name": "station"})},
+        attrs={
+            "crs": LONLAT,
+            "track": name,
+            "georeference": f"start at lon {lon0:.7f}, lat {lat0:.7f}, first heading "
+            f"{np.degrees(b):g} deg from north (local plan integrated from the curvature)",
+        },
+    )
+
+
 def is_lonlat(crs) -> bool:
     return crs is not None and str(crs).strip().upper() in LONLAT_NAMES
 

@@ -126,16 +126,33 @@ def xy_of(field: xr.Dataset) -> tuple:
     return (field["plan_station"].values, field["plan_x"].values, field["plan_y"].values)
 
 
-def geojson(field: xr.Dataset, path=None) -> dict:
-    """The field Dataset's segments as a GeoJSON FeatureCollection (one LineString per
-    segment and rail with its statistics; CRS stated).  Both rails lie on the track's centre
-    line (their property ``rail`` tells them apart): the 1.5 m between the rails is below a
-    map's resolution, and the segments then lie on the input polyline."""
+def geojson(field: xr.Dataset, path=None, *, origin=None) -> dict:
+    """The field Dataset's segments as an RFC 7946 FeatureCollection (WGS84 lon/lat; one
+    LineString per segment and rail with its statistics, each rail offset by half the
+    default contact arm, 0.745 m, to its side).  A track in local metres needs ``origin``
+    (:func:`railslosh.track.planview.georeference`); without it this raises StudyError."""
     from railslosh.study.analysis.geojson import segments_geojson
 
     return segments_geojson(
-        field, field, xy_of(field), field.attrs.get("crs", "local"), path=path, rail_offset=0.0
+        field, field, xy_of(field), field.attrs.get("crs", "local"), path=path, origin=origin
     )
+
+
+def segments_csv(field: xr.Dataset, path) -> None:
+    """The field Dataset's segments as CSV (``segments.csv``): per segment and rail its
+    statistics and indices and its plan-view x, y (start, centre, end) in the plan's
+    coordinates, named in a comment line at the top."""
+    from railslosh.io.atomic import atomic_write_text
+    from railslosh.study.analysis.geojson import segments_table
+
+    crs = field.attrs.get("crs", "local")
+    table = segments_table(field, field, xy_of(field), crs)
+    unit = (
+        "degrees (WGS84 lon, lat)"
+        if crs != "local"
+        else "m (local plan from the curvature: start (0, 0), first heading +x, +y left)"
+    )
+    atomic_write_text(path, f"# x, y: {unit}\n" + table.to_csv(index=False))
 
 
 def hot_spot_table(field: xr.Dataset, rails=None, k: int = 10) -> str:

@@ -13,8 +13,10 @@ Conventions (docs/field.md):
   offset is applied in the local transverse Mercator plane of
   :func:`railslosh.track.planview.local_plane` (as the track readers project) and
   transformed back;
-* the FeatureCollection has a top-level ``"crs"`` member (``{"type": "name", ...}``)
-  unless the coordinates are WGS84 lon/lat (RFC 7946's only CRS).
+* the GeoJSON is RFC 7946: WGS84 lon/lat only.  A track in local metres gets one only when
+  it is georeferenced (``origin``: the lon/lat of its start and the bearing of its first
+  heading, :func:`railslosh.track.planview.georeference`); otherwise it has no GeoJSON, and
+  :func:`segments_table` (``segments.csv``, local x/y) holds the same segments.
 
 Writing the file: :func:`railslosh.io.geojson.write_geojson`.
 """
@@ -27,7 +29,7 @@ import xarray as xr
 from railslosh.errors import StudyError
 from railslosh.io.geojson import write_geojson
 from railslosh.study.analysis.hotspots import quantile_name
-from railslosh.track.planview import as_plan, is_lonlat, local_plane
+from railslosh.track.planview import LONLAT, as_plan, georeference, is_lonlat, local_plane
 
 RAIL_OFFSET = 0.745  # m: half of the default contact arm (1.49 m)
 SIDE = {"right": -1.0, "left": 1.0}  # along the left normal
@@ -118,15 +120,25 @@ def segments_geojson(
     *,
     rail_offset: float = RAIL_OFFSET,
     path=None,
-    digits: int | None = None,
+    digits: int = 8,
+    origin=None,
 ) -> dict:
-    """GeoJSON FeatureCollection: one LineString per segment and rail with its statistics.
+    """GeoJSON FeatureCollection (RFC 7946, WGS84 lon/lat): one LineString per segment and
+    rail with its statistics, each rail offset by ``rail_offset`` to its side.
 
-    ``path``: also write it there (atomically).  Coordinates are rounded to ``digits``
-    decimals (default 3 for metres, 8 for degrees: about 1 mm)."""
+    A plan in local metres needs ``origin`` (see the module doc); without it the plan has no
+    place on the Earth and this raises :class:`StudyError`.  ``path``: also write it there
+    (atomically).  Coordinates are rounded to ``digits`` decimals (8: about 1 mm)."""
     _, _, _, crs = as_plan(xy, crs)
-    geo = is_lonlat(crs)
-    digits = (8 if geo else 3) if digits is None else digits
+    if not is_lonlat(crs):
+        if origin is None:
+            raise StudyError(
+                "no GeoJSON for a track in local metres (integrated from its curvature): it "
+                "has no place on the Earth; give the track the option origin: {lon, lat, "
+                "bearing_deg} to georeference it (segments.csv has its local x/y)"
+            )
+        xy = georeference(xy if isinstance(xy, xr.Dataset) else _as_dataset(xy), origin)
+        crs = LONLAT
     lines = rail_lines(xy, crs, rail_offset=rail_offset)
     features = []
     for rail in [str(r) for r in stats["rail"].values]:
@@ -150,8 +162,36 @@ def segments_geojson(
         "rail_offset_m": float(rail_offset),
         "features": features,
     }
-    if not geo:
-        fc["crs"] = {"type": "name", "properties": {"name": crs}}
     if path is not None:
         write_geojson(fc, path)
     return fc
+
+
+def _as_dataset(xy) -> xr.Dataset:
+    s, x, y, crs = as_plan(xy)
+    return xr.Dataset(
+        {"x": ("station", x), "y": ("station", y)}, coords={"station": s}, attrs={"crs": crs}
+    )
+
+
+def segments_table(stats: xr.Dataset, field: xr.Dataset | None, xy, crs: str | None = None):
+    """The segments of every rail as a table (pandas DataFrame): the GeoJSON's properties
+    and the plan-view x, y of each segment's start, centre and end on the centre line, in
+    the plan's coordinates (local metres, or lon/lat degrees); ``crs`` names them."""
+    import pandas as pd
+
+    s, x, y, crs = as_plan(xy, crs)
+    parts = []
+    for rail in [str(r) for r in stats["rail"].values]:
+        cols = property_columns(stats, field, rail)
+        for where, st in (
+            ("start", stats["segment_start"].values),
+            ("centre", stats["segment_centre"].values),
+            ("end", stats["segment_end"].values),
+        ):
+            cols[f"x_{where}"] = np.interp(st, s, x).tolist()
+            cols[f"y_{where}"] = np.interp(st, s, y).tolist()
+        parts.append(pd.DataFrame(cols))
+    out = pd.concat(parts, ignore_index=True)
+    out.attrs["crs"] = crs
+    return out
