@@ -379,8 +379,9 @@ def test_morris_screening_study(tmp_path):
 
 
 def test_along_the_rail_field_maps_and_geojson(tiny_study, tmp_path):
-    """field.nc (indices of ln relative segment damage, hot spots), segments.geojson, the
-    maps, the report's hot-spot table, and `railslosh map` on the study's folder."""
+    """field.nc (indices of ln relative segment damage, hot spots), segments.csv (a local
+    track has no GeoJSON), the maps, the report's hot-spot table, and `railslosh map` on the
+    study's folder (georeferenced with --origin)."""
     from railslosh.cli.main import main as cli
 
     folder = tiny_study / RES / "paper-path"
@@ -389,15 +390,23 @@ def test_along_the_rail_field_maps_and_geojson(tiny_study, tmp_path):
         assert f["ST"].dims == ("rail", "segment", "parameter")
         np.testing.assert_allclose(f["p_hot_spot"].sum("segment"), 1.0, rtol=1e-12)
         n_seg = f.sizes["segment"]
-    fc = json.loads((folder / "segments.geojson").read_text())
-    assert len(fc["features"]) == 2 * n_seg and fc["crs"]
+    # a track in local metres: no GeoJSON, its segments with local x/y in segments.csv
+    assert not (folder / "segments.geojson").exists()
+    lines = (folder / "segments.csv").read_text().splitlines()
+    assert lines[0].startswith("# x, y: m (local plan") and len(lines) == 2 + 2 * n_seg
     for fig in ("map-damage", "map-dominant", "along-track", "validity"):
         assert (tiny_study / "reports" / "tiny" / f"paper-path-{fig}.png").stat().st_size > 5000
     report = (tiny_study / "reports" / "tiny.md").read_text()
-    assert "### Along the rail" in report and "p_hot_spot" in report and "### Validity" in report
+    assert "### Along the rail" in report and "P(hot spot)" in report and "### Validity" in report
     out = tmp_path / "map.geojson"
-    assert cli(["map", str(folder), "--out", str(out), "--png", str(tmp_path / "m.png")]) == 0
-    assert json.loads(out.read_text()) == fc
+    assert cli(["map", str(folder), "--out", str(out)]) == 2  # local: needs --origin
+    assert not out.exists()
+    args = ["map", str(folder), "--out", str(out), "--origin", "9.3767,47.4245,30"]
+    assert cli([*args, "--png", str(tmp_path / "m.png")]) == 0
+    fc = json.loads(out.read_text())
+    assert "crs" not in fc and len(fc["features"]) == 2 * n_seg
+    lon, lat = np.asarray(fc["features"][0]["geometry"]["coordinates"][0])
+    assert abs(lon - 9.3767) < 1e-4 and abs(lat - 47.4245) < 1e-4  # the start, 0.745 m aside
     assert cli(["map", str(tmp_path), "--out", str(out)]) == 2  # no field.nc there
 
 

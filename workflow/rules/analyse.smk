@@ -29,7 +29,7 @@ rule field:
         track=f"{RESULTS}/{{track}}/track.nc",
     output:
         nc=f"{RESULTS}/{{track}}/field.nc",
-        geojson=f"{RESULTS}/{{track}}/segments.geojson",
+        csv=f"{RESULTS}/{{track}}/segments.csv",
     log:
         f"{LOGS}/field/{{track}}.log",
     conda:
@@ -42,6 +42,24 @@ rule field:
         field=STUDY["field"],
     script:
         "../scripts/field.py"
+
+
+# RFC 7946 GeoJSON of a geographic track's segments (GEOGRAPHIC: common.smk); a track in
+# local metres has none: its segments.csv holds the local x/y (docs/field.md)
+rule geojson:
+    input:
+        field=f"{RESULTS}/{{track}}/field.nc",
+    output:
+        f"{RESULTS}/{{track}}/segments.geojson",
+    log:
+        f"{LOGS}/geojson/{{track}}.log",
+    conda:
+        "../envs/railslosh.yaml"
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/geojson.py"
 
 
 rule figures:

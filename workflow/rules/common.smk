@@ -52,6 +52,8 @@ TRACKS = study_config.track_names(STUDY)
 TRACK_IRREGULARITY = study_config.track_irregularities(STUDY)
 # (smooth, irregular) tracks that run the same file: the report sets them side by side
 SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
+# the tracks with a place on the Earth (lon/lat input): they get segments.geojson
+GEOGRAPHIC = study_config.geographic_tracks(STUDY)
 # the figures' formats: PNG, and an SVG copy of each with figures.svg
 FIGURE_FORMATS = ["png", "svg"] if STUDY["figures"]["svg"] else ["png"]
 SCENARIO_FIGURES = [
@@ -124,7 +126,7 @@ def study_targets():
         "indices.nc",
         "indices.csv",
         "field.nc",
-        "segments.geojson",
+        "segments.csv",
     ]
     # with sampling.until_ci the chunks are those of the levels up to where it stopped
     # (stopping_targets, workflow/rules/levels.smk)
@@ -134,6 +136,7 @@ def study_targets():
         f"{RESULTS}/samples.nc",
         *[f"{RESULTS}/design/{c:04d}.nc" for c in chunks],
         *expand(f"{RESULTS}/{{track}}/{{name}}", track=TRACKS, name=per_track),
+        *expand(f"{RESULTS}/{{track}}/segments.geojson", track=GEOGRAPHIC),
         *expand(
             f"{REPORTS}/{NAME}/{{track}}-{{fig}}.{{ext}}",
             track=TRACKS,

@@ -1,10 +1,8 @@
 """Rule `field`: indices and hot spots along the rail of one track (field.nc) and its
-segments as GeoJSON (segments.geojson, one LineString per segment and rail).
+segments as CSV (segments.csv: one row per segment and rail, with its plan-view x/y).
 
 By hand: python workflow/scripts/field.py [--configfile FILE] [track=NAME]
 """
-
-import json
 
 from _helpers import (
     Unreadable,
@@ -18,7 +16,7 @@ from _helpers import (
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.analysis.along_rail import along_rail, geojson
+from railslosh.study.analysis.along_rail import along_rail, segments_csv
 from railslosh.track.store import read_track_netcdf
 
 
@@ -43,26 +41,16 @@ def main(snakemake):
         fld.attrs["track"] = track.name
         if fld.attrs["refused"]:
             log.warning("no indices along the rail: %s", fld.attrs["refused"])
-            atomic_write_text(
-                out.geojson,
-                json.dumps(
-                    {
-                        "type": "FeatureCollection",
-                        "features": [],
-                        "properties": {"refused": fld.attrs["refused"]},
-                    }
-                )
-                + "\n",
-            )
+            atomic_write_text(out.csv, f"# no indices along the rail: {fld.attrs['refused']}\n")
         else:
-            geojson(fld, path=out.geojson)
+            segments_csv(fld, out.csv)
         write_netcdf(
             fld,
             out.nc,
             config=provenance(runs, field=p.field, analysis=p.analysis),
             history=history(snakemake),
         )
-        log.info("wrote %s, %s", out.nc, out.geojson)
+        log.info("wrote %s, %s", out.nc, out.csv)
 
 
 if __name__ == "__main__":

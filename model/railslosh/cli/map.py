@@ -27,7 +27,31 @@ def register(sub) -> None:
     p.add_argument(
         "--rail", choices=["right", "left"], default="right", help="rail of the --png map"
     )
+    p.add_argument(
+        "--origin",
+        default=None,
+        metavar="LON,LAT,BEARING",
+        help="georeference a track in local metres: the lon/lat (degrees, WGS84) of its start "
+        "and the bearing of its first heading (degrees clockwise from north)",
+    )
     p.set_defaults(func=cmd_map)
+
+
+def _origin(text: str) -> dict:
+    """'LON,LAT,BEARING' (degrees) as the origin of railslosh.track.planview.georeference."""
+    import math
+
+    try:
+        lon, lat, bearing = (float(v) for v in text.split(","))
+    except ValueError:
+        raise UserError(
+            f"--origin {text}: expected LON,LAT,BEARING in degrees, e.g. 9.3767,47.4245,30"
+        ) from None
+    if not all(math.isfinite(v) for v in (lon, lat, bearing)) or not (
+        -180 <= lon <= 180 and -90 < lat < 90
+    ):
+        raise UserError(f"--origin {text}: lon in [-180, 180], lat in (-90, 90), all finite")
+    return {"lon": lon, "lat": lat, "bearing_deg": bearing}
 
 
 def cmd_map(args) -> int:
@@ -57,8 +81,15 @@ def cmd_map(args) -> int:
     why = refusal(field)
     if why:
         raise UserError(f"{path}: the study has no indices along the rail: {why}")
-    fc = geojson(field, path=out)
-    print(f"wrote {out} ({len(fc['features'])} segments, CRS {field.attrs.get('crs', 'local')})")
+    origin = _origin(args.origin) if args.origin else None
+    if origin is None and field.attrs.get("crs", "local") == "local":
+        raise UserError(
+            f"{path}: the track is in local metres (integrated from its curvature) and has no "
+            "place on the Earth; give --origin LON,LAT,BEARING (its start and first heading) "
+            "to georeference it, or read segments.csv beside field.nc for its local x/y"
+        )
+    fc = geojson(field, path=out, origin=origin)
+    print(f"wrote {out} ({len(fc['features'])} features, RFC 7946: WGS84 lon/lat)")
     if args.png:
         from railslosh.study.report.maps import plot_map
 

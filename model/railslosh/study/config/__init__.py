@@ -20,6 +20,7 @@ from railslosh.study.config.sampling import (
     runs_per_base,
 )
 from railslosh.study.config.tracks import (
+    geographic_tracks,
     scenario_pairs,
     track_entries,
     track_irregularities,
@@ -30,6 +31,7 @@ __all__ = [
     "STOPPING_KEYS",
     "check_schema",
     "chunk_ranges",
+    "geographic_tracks",
     "level_chunks",
     "level_sampling",
     "levels",

@@ -21,6 +21,8 @@ from pathlib import Path
 
 #: suffixes of the track readers (docs/tracks.md)
 TRACK_SUFFIXES = (".csv", ".yaml", ".yml", ".json", ".geojson")
+#: the track formats in WGS84 lon/lat (the readers keep the source polyline)
+GEOGRAPHIC_SUFFIXES = (".geojson",)
 #: a track's name becomes a folder and a wildcard value
 TRACK_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 RESERVED_TRACK_NAMES = ("logs",)
@@ -95,6 +97,16 @@ def check_tracks(cfg: Mapping, fail) -> None:
                 "file, or give the entry a name: (tracks: - {file: ..., name: ...})"
             )
         names[name] = path
+
+
+def geographic_tracks(cfg: Mapping) -> list[str]:
+    """The study's tracks whose file places them on the Earth (GeoJSON/OSM, lon/lat): the
+    tracks that get an RFC 7946 ``segments.geojson``."""
+    return [name for name, file in track_names(cfg).items() if _geographic(file)]
+
+
+def _geographic(file) -> bool:
+    return Path(str(file)).suffix.lower() in GEOGRAPHIC_SUFFIXES
 
 
 def scenario_pairs(cfg: Mapping) -> list[tuple[str, str]]:

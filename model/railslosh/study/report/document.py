@@ -184,8 +184,15 @@ def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
         "",
         f"![Along the rail]({rel}/{name}-along-track.png)",
         "",
-        f"GeoJSON of the segments (QGIS opens it as is): `segments.geojson` beside "
-        f"`runs.nc`, or `railslosh map <results>/{name} --out map.geojson`.",
+        (
+            "GeoJSON of the segments (RFC 7946, WGS84 lon/lat, both rails; GIS software "
+            "opens it as is): `segments.geojson` beside `runs.nc`."
+            if field.attrs.get("crs", "local") != "local"
+            else "The track is in local metres (integrated from its curvature), so it has no "
+            "GeoJSON: `segments.csv` beside `runs.nc` holds the segments with their local "
+            f"x/y; `railslosh map <results>/{name} --origin LON,LAT,BEARING --out "
+            "map.geojson` places it on the Earth."
+        ),
         "",
     ]
     return md
