@@ -521,7 +521,7 @@ CLI_CASES = [
     ),
     (
         ["simulate", "--track", PAPER, "--speed-kmh", "50", "--set", "fill_level=nan"],
-        "parameter 'fill_level' = nan is outside the allowed range (0, 1)",
+        "parameter 'fill_level' = nan must be finite, in (0, 1)",
     ),
     (["modes", "--set", "fill_level=2"], "parameter 'fill_level' = 2 is outside the allowed range"),
     (["modes", "--set", "bogus=1"], "unknown parameter 'bogus'; known parameters: contact_arm"),

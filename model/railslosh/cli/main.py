@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from railslosh.cli.args import finite_float
 from railslosh.errors import ParameterError, UserError
 
 
@@ -254,7 +255,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--speed-kmh",
         "--speed",
         dest="speed_kmh",
-        type=float,
+        type=finite_float,
         required=True,
         metavar="KMH",
         help="running speed in km/h",
@@ -263,7 +264,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--hold", choices=["foh", "zoh"], default="foh", help="input hold of the discretisation"
     )
-    p.add_argument("--ds", type=float, default=None, help="station step in m (default 0.5)")
+    p.add_argument("--ds", type=finite_float, default=None, help="station step in m (default 0.5)")
     p.add_argument(
         "--irregularity",
         default=None,
@@ -280,7 +281,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--irregularity-band",
-        type=float,
+        type=finite_float,
         nargs=2,
         default=None,
         metavar=("MIN", "MAX"),
@@ -288,14 +289,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--damage-exponent",
-        type=float,
+        type=finite_float,
         default=None,
         metavar="N",
         help="add damage profile and measures with power law N (1-10)",
     )
     p.add_argument("--layout", choices=["paper", "tank-car"], default="paper")
     p.add_argument("--cars", type=int, default=1)
-    p.add_argument("--segment-length", type=float, default=10.0, help="damage segment length in m")
+    p.add_argument(
+        "--segment-length", type=finite_float, default=10.0, help="damage segment length in m"
+    )
     p.add_argument("--summary", action="store_true", help="print the damage measures as a table")
     p.add_argument("--out", help="output NetCDF file")
     _add_vehicle_options(p)
@@ -304,9 +307,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "free-response", help="free response to an initial slosh rate (paper Fig. 3)"
     )
-    p.add_argument("--initial-slosh-rate", type=float, default=0.1, help="phi'(0) in rad/s")
-    p.add_argument("--duration", type=float, default=200.0, help="s")
-    p.add_argument("--dt", type=float, default=1e-3, help="s")
+    p.add_argument("--initial-slosh-rate", type=finite_float, default=0.1, help="phi'(0) in rad/s")
+    p.add_argument("--duration", type=finite_float, default=200.0, help="s")
+    p.add_argument("--dt", type=finite_float, default=1e-3, help="s")
     p.add_argument("--cargo", choices=["sloshing", "frozen", "damped"], default="sloshing")
     p.add_argument("--out", required=True, help="output NetCDF file")
     _add_vehicle_options(p)

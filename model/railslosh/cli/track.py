@@ -6,6 +6,7 @@ import argparse
 import math
 from pathlib import Path
 
+from railslosh.cli.args import finite_float
 from railslosh.errors import TrackError
 from railslosh.simulation.lead_in import DEFAULT_LEAD_IN
 from railslosh.track.geometry import CURVE_THRESHOLD, DEFAULT_DS, starts_in_curve
@@ -26,14 +27,17 @@ def register(subparsers) -> None:
         "file", metavar="FILE", help="track file (.csv, .yaml/.yml, .json, .geojson)"
     )
     common.add_argument(
-        "--ds", type=float, default=DEFAULT_DS, help=f"station step in m (default {DEFAULT_DS})"
+        "--ds",
+        type=finite_float,
+        default=DEFAULT_DS,
+        help=f"station step in m (default {DEFAULT_DS})",
     )
     common.add_argument(
         "--line-name", default=None, help="GeoJSON: the line to chain (OSM tag name)"
     )
     common.add_argument(
         "--smoothing-length",
-        type=float,
+        type=finite_float,
         default=None,
         metavar="M",
         help="plan-view polylines: Gaussian smoothing length in m (default 50)",

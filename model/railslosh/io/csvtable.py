@@ -28,3 +28,22 @@ def split_table(text: str) -> tuple[list[str], list[str] | None, int, list[tuple
         else:
             rows.append((lineno, cells))
     return comments, header, header_line, rows
+
+
+#: separators of CSV files written with other locale settings (decimal commas)
+OTHER_SEPARATORS = {";": "semicolon", "\t": "tab", "|": "vertical bar"}
+
+
+def separator_problem(header: list[str], header_line: int) -> str | None:
+    """A message if the header is one column that holds another separator (a file written
+    with ``;`` and decimal commas, as spreadsheets of many locales do), else None."""
+    if len(header) != 1:
+        return None
+    for sep, name in OTHER_SEPARATORS.items():
+        if sep in header[0]:
+            return (
+                f"line {header_line}: the header {header[0]!r} looks {name}-separated "
+                f"({sep!r}, perhaps with decimal commas); railslosh reads comma-separated CSV "
+                "with decimal points (e.g. station,curvature,cant and 0.001): save it as such"
+            )
+    return None

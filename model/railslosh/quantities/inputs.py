@@ -48,9 +48,9 @@ class ParameterSpec:
         if np.any(bad):
             first = v.ravel()[np.flatnonzero(bad.ravel())[0]]
             where = "" if v.ndim == 0 else f" (run {int(np.flatnonzero(bad.ravel())[0])})"
+            what = "is outside the allowed range" if math.isfinite(first) else "must be finite, in"
             raise ParameterError(
-                f"parameter '{self.name}' = {first:g}{where} is outside the allowed range "
-                f"{self.allowed()}"
+                f"parameter '{self.name}' = {first:g}{where} {what} {self.allowed()}"
             )
 
 

@@ -22,6 +22,7 @@ and jsonschema are imported when a configuration is checked.
 from __future__ import annotations
 
 import copy
+import math
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -122,8 +123,18 @@ def load_yaml(path) -> dict:
         text = Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
         raise StudyConfigError(f"{path}: no such configuration file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StudyConfigError(f"{path}: cannot read the configuration file ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raw = Path(path).read_bytes()[: exc.start]
+        line = raw.count(b"\n") + 1
+        col = exc.start - (raw.rfind(b"\n") + 1) + 1
+        raise StudyConfigError(
+            f"{path}:{line}:{col}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x}; a "
+            "Latin-1 or Windows-1252 file?): save the configuration as UTF-8"
+        ) from None
+    except OSError as exc:
+        raise StudyConfigError(
+            f"{path}: cannot read the configuration file ({exc.strerror or exc})"
+        ) from None
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.MarkedYAMLError as exc:
@@ -379,12 +390,46 @@ def _check_outputs(cfg: Mapping) -> None:
         seen[name] = i
 
 
+def _check_finite(node, parts=()) -> None:
+    """Every number of the configuration is finite: NaN and inf (YAML's ``.nan``, ``.inf``,
+    ``--config key=nan``) are refused wherever they appear, naming the key."""
+    if isinstance(node, Mapping):
+        for key, value in node.items():
+            _check_finite(value, (*parts, key))
+    elif isinstance(node, list | tuple):
+        for i, value in enumerate(node):
+            _check_finite(value, (*parts, i))
+    elif isinstance(node, float) and not math.isfinite(node):
+        where = _path(parts) or "the configuration"
+        _fail(f"{where}: must be a finite number, got {node!r} (NaN and inf are not values)")
+
+
+def _check_folders(cfg: Mapping) -> None:
+    for key in ("results_dir", "reports_dir"):
+        if not str(cfg[key]).strip():
+            _fail(
+                f"{key}: empty; give a folder, relative to the working directory "
+                f"(default: {key.split('_')[0]})"
+            )
+
+
+def _check_model(cfg: Mapping) -> None:
+    if not cfg["model"]["store_profiles"]:
+        _fail(
+            "model.store_profiles: false leaves the study's analysis along the rail (field.nc, "
+            "the maps, segments.geojson; docs/field.md) without the damage profiles it maps; "
+            "remove the key (true is the only value a study can run with)"
+        )
+
+
 def validate_study(config: Mapping, schema=None) -> dict:
     """The resolved study configuration (defaults filled in), or :class:`StudyConfigError`.
 
     ``schema`` is the workflow's JSON schema (a mapping or a path); without it ``config``
     must already carry every default (e.g. a resolved configuration)."""
+    _check_finite(config)
     cfg = check_schema(config, schema) if schema is not None else copy.deepcopy(dict(config))
+    _check_folders(cfg)
     if cfg["study"] in RESERVED_STUDY_NAMES:
         _fail(
             f"study: '{cfg['study']}' is the name of the paper reproduction's report; "
@@ -409,6 +454,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
     check_sampling(cfg["sampling"], _fail)
     check_tracks(cfg, _fail)
     _check_geometry(cfg)
+    _check_model(cfg)
     _check_outputs(cfg)
     if cfg["paper"]["enabled"]:
         track = Path(cfg["paper"]["track"])

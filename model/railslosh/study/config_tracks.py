@@ -23,7 +23,9 @@ from pathlib import Path
 TRACK_SUFFIXES = (".csv", ".yaml", ".yml", ".json", ".geojson")
 #: a track's name becomes a folder and a wildcard value
 TRACK_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-RESERVED_TRACK_NAMES = ("logs",)
+#: names of the study's own files and folders beside the tracks' folders in
+#: <results_dir>/<study>/ (a track of that name would collide with them)
+RESERVED_TRACK_NAMES = ("logs", "design", "levels", "samples.nc")
 #: the defaults of an irregularity section (the schema's, checked by the tests)
 IRREGULARITY_DEFAULTS = {"band": [3, 150], "seed": 1, "pool": 8}
 
@@ -82,12 +84,19 @@ def check_tracks(cfg: Mapping, fail) -> None:
                 f"{where}: '{path}' has an unknown track format '{p.suffix or '(none)'}'; "
                 f"allowed: {', '.join(TRACK_SUFFIXES)}"
             )
-        if not TRACK_NAME.fullmatch(name) or name in RESERVED_TRACK_NAMES:
-            what = "the file's stem" if name == p.stem else "the entry's name"
+        what = "the file's stem" if name == p.stem else "the entry's name"
+        if name.lower() in RESERVED_TRACK_NAMES:
+            fail(
+                f"{where}: the track name '{name}' ({what}) is used in result paths and is that "
+                "of a study file or folder in "
+                f"<results_dir>/<study>/ (reserved: {', '.join(RESERVED_TRACK_NAMES)}); rename "
+                "the file or give the entry a name: (tracks: - {file: ..., name: ...})"
+            )
+        if not TRACK_NAME.fullmatch(name):
             fail(
                 f"{where}: the track name '{name}' ({what}) is used in result paths: it must "
-                "start with a letter or digit and contain only letters, digits, '_', '-' and '.', "
-                f"and not be {', '.join(RESERVED_TRACK_NAMES)}; rename or copy the file"
+                "start with a letter or digit and contain only letters, digits, '_', '-' and '.'; "
+                "rename or copy the file"
             )
         if name in names:
             fail(

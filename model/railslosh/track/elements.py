@@ -160,7 +160,8 @@ def track_from_elements(
     """Exact knots of a design-element list (steps allowed at joints), resampled."""
     lengths = np.array([e[0] for e in elements])
     ends = np.cumsum(lengths)
-    starts = ends - lengths
+    # each element starts where the previous one ends (ends - lengths can round below it)
+    starts = np.concatenate(([0.0], ends[:-1]))
     s = np.column_stack((starts, ends)).ravel()
     k = np.array([(e[1], e[2]) for e in elements]).ravel()
     u = np.array([(e[3], e[4]) for e in elements]).ravel()

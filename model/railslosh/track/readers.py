@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from railslosh.errors import TrackError
-from railslosh.io.csvtable import split_table
+from railslosh.io.csvtable import separator_problem, split_table
 from railslosh.track.elements import (
     _ELEMENT_KEYS,
     ELEMENT_KINDS,
@@ -129,12 +129,33 @@ def _json_kind(path: Path, data) -> str:
 
 
 # ---------------------------------------------------------------------- TTOBench
+#: length units a TTOBench file may declare (metres; other units are refused)
+LENGTH_UNITS = {"m": 1.0, "km": 1000.0}
+
+
+def _length_unit(unit, where: str) -> float:
+    """The factor to metres of a declared length unit (none declared: metres)."""
+    if unit is None:
+        return 1.0
+    word = str(unit).strip().lower()
+    if word not in LENGTH_UNITS:
+        raise TrackError(
+            f"{where}: unit {unit!r} is not a length unit railslosh reads; allowed: "
+            f"{', '.join(LENGTH_UNITS)}"
+        )
+    return LENGTH_UNITS[word]
+
+
 def _read_ttobench(path: Path, ds: float, data: dict) -> Track:
     where = f"{path}: curvatures"
     curv = data.get("curvatures")
     values = curv.get("values") if isinstance(curv, dict) else None
     if not isinstance(values, list) or not values:
         raise TrackError(f"{where}: expected an object with a non-empty 'values' list")
+    units = curv.get("units") if isinstance(curv.get("units"), dict) else {}
+    f_pos = _length_unit(units.get("position"), f"{where}.units.position")
+    f_r0 = _length_unit(units.get("radius at start"), f"{where}.units['radius at start']")
+    f_r1 = _length_unit(units.get("radius at end"), f"{where}.units['radius at end']")
     pos, k_start, k_end = [], [], []
     for i, row in enumerate(values, start=1):
         at = f"{where}: entry {i}"
@@ -143,16 +164,20 @@ def _read_ttobench(path: Path, ds: float, data: dict) -> Track:
                 f"{at}: expected [position (m), radius at start (m), radius at end (m)], "
                 f"got {row!r}"
             )
-        pos.append(_number(row[0], at, "position"))
+        pos.append(_number(row[0], at, "position") * f_pos)
         # TTOBench: positive radius = RIGHT-hand turn, so kappa = -1/r
         k_start.append(
             -_curvature_of_radius(
-                _number(row[1], at, "radius at start", allow_inf=True), at, "radius at start"
+                _number(row[1], at, "radius at start", allow_inf=True) * f_r0,
+                at,
+                "radius at start",
             )
         )
         k_end.append(
             -_curvature_of_radius(
-                _number(row[2], at, "radius at end", allow_inf=True), at, "radius at end"
+                _number(row[2], at, "radius at end", allow_inf=True) * f_r1,
+                at,
+                "radius at end",
             )
         )
     if pos[0] != 0:
@@ -167,7 +192,10 @@ def _read_ttobench(path: Path, ds: float, data: dict) -> Track:
     stop_values = stops.get("values") if isinstance(stops, dict) else stops
     if not isinstance(stop_values, list) or not stop_values:
         raise TrackError(f"{path}: 'stops' missing; its last value is the track length")
-    length = _number(stop_values[-1], f"{path}: stops", "last stop")
+    f_stop = _length_unit(
+        stops.get("unit") if isinstance(stops, dict) else None, f"{path}: stops.unit"
+    )
+    length = _number(stop_values[-1], f"{path}: stops", "last stop") * f_stop
     if length <= pos[-1]:
         raise TrackError(
             f"{path}: track length (last stop) {length:g} m is not after "
@@ -196,6 +224,9 @@ def _read_csv(path: Path, ds: float, smoothing_length) -> Track:
     comments, header, header_line, rows = split_table(text)
     if header is None:
         raise TrackError(f"{path}: empty CSV file (no header line)")
+    wrong = separator_problem(header, header_line)
+    if wrong:
+        raise TrackError(f"{path}: {wrong}")
     meta = _comment_meta(comments)
     dup = [c for c in header if header.count(c) > 1]
     if dup:

@@ -26,12 +26,21 @@ CARGOS = ("sloshing", "frozen", "damped")
 SLOSHING_MODELS = ("paper", "modal")
 
 
+#: run quantities of a study that have a flag of their own on the command line
+RUN_FLAGS = {"speed_kmh": "--speed-kmh", "damage_exponent": "--damage-exponent"}
+
+
 def parse_assignment(text: str) -> tuple[str, float]:
     """Parse ``NAME=VALUE`` from the CLI; raise ParameterError with the allowed names."""
     if "=" not in text:
         raise ParameterError(f"--set expects NAME=VALUE, got '{text}'")
     name, _, raw = text.partition("=")
     name = name.strip()
+    if name in RUN_FLAGS:
+        raise ParameterError(
+            f"--set {name}: {name} is a run quantity, not a vehicle parameter; give it with "
+            f"{RUN_FLAGS[name]} (railslosh simulate)"
+        )
     _spec(name)
     try:
         value = float(raw)

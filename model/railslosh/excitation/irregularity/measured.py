@@ -21,7 +21,7 @@ import numpy as np
 
 from railslosh.errors import TrackError
 from railslosh.excitation.irregularity.realisation import IrregularityProfile
-from railslosh.io.csvtable import split_table
+from railslosh.io.csvtable import separator_problem, split_table
 
 COLUMNS = ("station", "cross_level", "alignment")
 #: Relative tolerance (of the step) with which a grid may reach past the file's ends.
@@ -60,6 +60,9 @@ def read_irregularity_csv(path) -> IrregularityProfile:
     comments, header, header_line, rows = split_table(text)
     if header is None:
         raise TrackError(f"{path}: no header line; expected {','.join(COLUMNS)}")
+    wrong = separator_problem(header, header_line)
+    if wrong:
+        raise TrackError(f"{path}: {wrong}")
     dup = [c for c in header if header.count(c) > 1]
     if dup:
         raise TrackError(f"{path}: line {header_line}: column {dup[0]!r} appears twice")

@@ -1,0 +1,293 @@
+"""The battery of issue 25: bad input and faults end in one clear line (or a warning, or a
+right result), in the style of tests/test_config_errors.py.
+
+Each configuration case calls ``validate_study`` on a change of tests/configs/tiny.yaml;
+each command-line case calls ``railslosh.cli.main.main`` and checks the exit status, the
+one line on stderr naming the flag, file or folder, and that nothing was written.
+"""
+
+from __future__ import annotations
+
+import errno
+import json
+import math
+
+import pytest
+from conftest import ROOT, SCHEMA, load_config
+from railslosh.cli.main import main as cli
+from railslosh.errors import UserError
+from railslosh.study.config import load_yaml, validate_study
+
+PAPER = "tracks/paper-path.yaml"
+U = "uniform"
+
+
+@pytest.fixture(autouse=True)
+def _in_repo_root(monkeypatch):
+    monkeypatch.chdir(ROOT)  # track paths of the configurations are relative to the repository
+
+
+def _set(cfg: dict, path: str, value) -> None:
+    *parents, last = path.split(".")
+    node = cfg
+    for key in parents:
+        node = node.setdefault(key, {})
+    node[last] = value
+
+
+def _refused(cfg: dict) -> str:
+    with pytest.raises(UserError) as err:
+        validate_study(cfg, SCHEMA)
+    text = str(err.value)
+    assert "\n" not in text and len(text) < 400
+    return text
+
+
+# --- NaN and inf in a configuration ----------------------------------------------------------
+
+FINITE_KEYS = [
+    "model.unloading_limit",
+    "model.lead_in",
+    "model.segment_length",
+    "field.threshold",
+    "track_options.ds",
+    "track_options.smoothing_length",
+    "analysis.conf_level",
+    "paper.speed_step_kmh",
+    "parameters.fill_level.low",
+    "parameters.fill_level.high",
+    "fixed.spring_stiffness",
+]
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf], ids=["nan", "inf", "-inf"])
+@pytest.mark.parametrize("key", FINITE_KEYS)
+def test_nan_and_inf_are_refused_for_every_number(key, value):
+    cfg = load_config("tiny")
+    _set(cfg, key, value)
+    text = _refused(cfg)
+    assert text.startswith(f"{key}: must be a finite number, got {value!r}"), text
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf])
+def test_nan_until_ci_is_refused(value):
+    cfg = load_config("tiny")
+    cfg["sampling"].update(until_ci=value, max_n=64)
+    assert _refused(cfg).startswith("sampling.until_ci: must be a finite number")
+
+
+def test_nan_inside_lists_and_track_entries_names_the_position():
+    cfg = load_config("tiny")
+    cfg["tracks"] = [{"file": PAPER, "irregularity": {"spectrum": "fra", "band": [3, math.nan]}}]
+    cfg["fixed"] = {}
+    cfg["parameters"]["irregularity_class"] = {"distribution": U, "low": 1, "high": 6}
+    assert _refused(cfg).startswith("tracks[0].irregularity.band[1]: must be a finite number")
+
+
+def test_nan_from_a_yaml_file_is_refused(tmp_path):
+    text = (ROOT / "tests" / "configs" / "tiny.yaml").read_text()
+    path = tmp_path / "nan.yaml"
+    path.write_text(text + "field: {threshold: .nan}\n")
+    assert _refused(load_yaml(path)).startswith("field.threshold: must be a finite number, got nan")
+
+
+def test_inf_fixed_value_says_finite_not_outside_inf():
+    cfg = load_config("tiny")
+    cfg["fixed"] = {"spring_stiffness": math.inf}
+    text = _refused(cfg)
+    assert "must be a finite number" in text and "[0, inf]" not in text
+
+
+# --- folders, profiles and names ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("key", ["results_dir", "reports_dir"])
+@pytest.mark.parametrize("value", ["", "  "])
+def test_empty_output_folder_is_refused(key, value):
+    cfg = load_config("tiny")
+    cfg[key] = value
+    assert _refused(cfg).startswith(f"{key}: empty; give a folder")
+
+
+def test_store_profiles_false_is_refused_at_config_time():
+    cfg = load_config("tiny")
+    cfg.setdefault("model", {})["store_profiles"] = False
+    text = _refused(cfg)
+    assert text.startswith("model.store_profiles: false leaves the study's analysis along the rail")
+
+
+@pytest.mark.parametrize("name", ["samples.nc", "design", "levels", "Logs"])
+def test_track_names_of_study_files_are_refused(name):
+    cfg = load_config("tiny")
+    cfg["tracks"] = [{"file": PAPER, "name": name}]
+    text = _refused(cfg)
+    assert text.startswith(f"tracks[0]: the track name '{name}' (the entry's name)")
+    assert "reserved: logs, design, levels, samples.nc" in text
+
+
+def test_latin1_configuration_names_file_line_and_column(tmp_path):
+    path = tmp_path / "latin.yaml"
+    path.write_bytes("study: tiny\n# Zürich\n".encode("latin-1"))
+    with pytest.raises(UserError) as err:
+        load_yaml(path)
+    assert str(err.value) == (
+        f"{path}:2:4: not UTF-8 text (byte 0xfc; a Latin-1 or Windows-1252 file?): "
+        "save the configuration as UTF-8"
+    )
+
+
+# --- command line: NaN and inf on every number flag ----------------------------------------------
+
+NAN_FLAGS = [
+    (["simulate", "--track", PAPER, "--speed-kmh", "nan"], "--speed-kmh/--speed"),
+    (["simulate", "--track", PAPER, "--speed-kmh", "50", "--ds", "inf"], "--ds"),
+    (
+        ["simulate", "--track", PAPER, "--speed-kmh", "50", "--damage-exponent", "nan"],
+        "--damage-exponent",
+    ),
+    (
+        ["simulate", "--track", PAPER, "--speed-kmh", "50", "--segment-length=-inf"],
+        "--segment-length",
+    ),
+    (
+        ["simulate", "--track", PAPER, "--speed-kmh", "50", "--irregularity-band", "3", "nan"],
+        "--irregularity-band",
+    ),
+    (["free-response", "--out", "x.nc", "--duration", "inf"], "--duration"),
+    (["free-response", "--out", "x.nc", "--dt", "nan"], "--dt"),
+    (["free-response", "--out", "x.nc", "--initial-slosh-rate", "nan"], "--initial-slosh-rate"),
+    (["track", "info", PAPER, "--ds", "nan"], "--ds"),
+    (["track", "info", PAPER, "--smoothing-length", "inf"], "--smoothing-length"),
+]
+
+
+@pytest.mark.parametrize("argv, flag", NAN_FLAGS, ids=[f for _, f in NAN_FLAGS])
+def test_nan_and_inf_flags_are_refused(tmp_path, monkeypatch, capsys, argv, flag):
+    monkeypatch.chdir(tmp_path)
+    argv = [str(ROOT / a) if a == PAPER else a for a in argv]
+    with pytest.raises(SystemExit) as exc:
+        cli(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert f"argument {flag}: must be a finite number, got" in err and "Traceback" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (
+            ["generate", "--spectrum", "fra", "--class", "4", "--length", "inf", "--seed", "1"],
+            "--length must be finite, got 'inf'",
+        ),
+        (
+            ["generate", "--spectrum", "fra", "--class", "nan", "--length", "100", "--seed", "1"],
+            "--class must be finite, got 'nan'",
+        ),
+    ],
+)
+def test_nan_irregularity_flags_are_refused(tmp_path, capsys, argv, message):
+    assert cli(["irregularity", *argv, "--out", str(tmp_path / "x.csv")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and "\n" not in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "assignment, message",
+    [
+        ("spring_stiffness=inf", "parameter 'spring_stiffness' = inf must be finite, in [0, inf]"),
+        ("fill_level=nan", "parameter 'fill_level' = nan must be finite, in (0, 1)"),
+        (
+            "speed_kmh=80",
+            "--set speed_kmh: speed_kmh is a run quantity, not a vehicle parameter; give it "
+            "with --speed-kmh",
+        ),
+        ("damage_exponent=3", "give it with --damage-exponent"),
+    ],
+)
+def test_set_names_the_right_thing(capsys, assignment, message):
+    assert cli(["simulate", "--track", PAPER, "--speed-kmh", "50", "--set", assignment]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("railslosh: error: ") and "\n" not in err and message in err
+
+
+# --- track files ----------------------------------------------------------------------------------
+
+
+def test_semicolon_csv_with_decimal_commas_names_the_separator(tmp_path, capsys):
+    path = tmp_path / "semi.csv"
+    path.write_text("station;curvature;cant\n0;0;0\n100;0,002;0,05\n")
+    assert cli(["track", "info", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == (
+        f"railslosh: error: {path}: line 1: the header 'station;curvature;cant' looks "
+        "semicolon-separated (';', perhaps with decimal commas); railslosh reads "
+        "comma-separated CSV with decimal points (e.g. station,curvature,cant and 0.001): "
+        "save it as such"
+    )
+
+
+def test_semicolon_irregularity_csv_names_the_separator(tmp_path):
+    from railslosh.excitation.irregularity.measured import read_irregularity_csv
+
+    path = tmp_path / "irr.csv"
+    path.write_text("station;cross_level;alignment\n0;0,001;0\n1;0;0\n2;0;0\n")
+    with pytest.raises(UserError, match=r"line 1: the header .* looks semicolon-separated"):
+        read_irregularity_csv(path)
+
+
+def test_elements_that_round_are_chained_end_to_start(tmp_path):
+    # 100 + 299.2 = 399.2, but 2899.2 - 2500 = 399.19999999999982: each start is the
+    # previous element's end, not its own end minus its length
+    from railslosh.track.readers import load_track
+
+    path = tmp_path / "round.yaml"
+    path.write_text(
+        "elements:\n"
+        "  - {kind: straight, length: 100}\n"
+        "  - {kind: transition, length: 299.2, radius_start: inf, radius_end: 2500}\n"
+        "  - {kind: arc, length: 2500, radius: 2500}\n"
+    )
+    track = load_track(path, ds=0.4)
+    assert track.length == pytest.approx(2899.2, abs=1e-9)
+    k = dict(zip(track.station.round(6), track.curvature, strict=True))
+    assert k[100.0] == 0.0 and k[399.2] == pytest.approx(1 / 2500, rel=1e-12)
+    assert k[249.6] == pytest.approx(0.5 / 2500, rel=1e-9)  # half-way along the transition
+
+
+def _ttobench(tmp_path, unit: str, stop: float, radius: float):
+    data = {
+        "metadata": {"id": "T"},
+        "stops": {"unit": unit, "values": [0.0, stop]},
+        "curvatures": {
+            "units": {"position": unit, "radius at start": unit, "radius at end": unit},
+            "values": [[0.0, "infinity", "infinity"], [stop / 2, radius, radius]],
+        },
+    }
+    path = tmp_path / f"t-{unit}.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_ttobench_in_km_is_read_in_metres(tmp_path):
+    from railslosh.track.readers import load_track
+
+    km = load_track(_ttobench(tmp_path, "km", 2.0, 0.5), ds=1.0)
+    m = load_track(_ttobench(tmp_path, "m", 2000.0, 500.0), ds=1.0)
+    assert km.length == pytest.approx(2000.0) and km.min_radius == pytest.approx(500.0)
+    assert km.n_stations == m.n_stations
+    # a positive TTOBench radius is a right-hand curve: curvature -1/500 1/m past 1000 m
+    assert km.curvature[-1] == pytest.approx(-1 / 500)
+
+
+def test_ttobench_in_miles_is_refused(tmp_path, capsys):
+    path = _ttobench(tmp_path, "mi", 2.0, 0.5)
+    assert cli(["track", "info", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "curvatures.units.position: unit 'mi' is not a length unit railslosh reads" in err
+    assert "allowed: m, km" in err and "\n" not in err
+
+
+# --- read-only, missing and full output folders ---------------------------------------------------
+
+assert errno.EROFS and errno.ENOSPC
