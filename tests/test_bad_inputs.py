@@ -11,6 +11,8 @@ from __future__ import annotations
 import errno
 import json
 import math
+import os
+from pathlib import Path
 
 import pytest
 from conftest import ROOT, SCHEMA, load_config
@@ -289,5 +291,135 @@ def test_ttobench_in_miles_is_refused(tmp_path, capsys):
 
 
 # --- read-only, missing and full output folders ---------------------------------------------------
+# Tests run as root (root ignores permission bits): a read-only or full file system is the
+# OSError the writer gets from the system (EROFS / ENOSPC when the temporary file is made or
+# written), raised there by a stand-in; a missing folder is real (a path under a file).
 
-assert errno.EROFS and errno.ENOSPC
+
+def _irregularity_csv(tmp_path):
+    path = tmp_path / "in" / "irr.csv"
+    path.parent.mkdir()
+    argv = ["irregularity", "generate", "--spectrum", "fra", "--class", "4", "--length", "300"]
+    assert cli([*argv, "--seed", "1", "--out", str(path)]) == 0
+    return path
+
+
+def _field_dir(tmp_path, monkeypatch):
+    """A track's results folder whose field.nc the map command reads; the GeoJSON of its
+    segments is built by a stand-in (a real field.nc needs a study) and written by the
+    real writer."""
+    import xarray as xr
+    from railslosh.study import maps, spatial
+
+    folder = tmp_path / "in" / "track"
+    folder.mkdir(parents=True)
+    xr.Dataset(attrs={"crs": "local"}).to_netcdf(folder / "field.nc")
+    fc = {"type": "FeatureCollection", "features": []}
+    monkeypatch.setattr(spatial, "geojson", lambda field, path: maps.write_geojson(fc, path) and fc)
+    return folder
+
+
+WRITERS = {
+    "track convert": lambda t, m: ["track", "convert", str(ROOT / PAPER), "--out", "{out}.csv"],
+    "track plot": lambda t, m: ["track", "plot", str(ROOT / PAPER), "--out", "{out}.png"],
+    "irregularity generate": lambda t, m: [
+        *("irregularity", "generate", "--spectrum", "erri", "--level", "low"),
+        *("--length", "300", "--seed", "2", "--out", "{out}.csv"),
+    ],
+    "irregularity psd": lambda t, m: [
+        *("irregularity", "psd", str(_irregularity_csv(t))),
+        *("--segment-length", "64", "--out", "{out}.png"),
+    ],
+    "map": lambda t, m: ["map", str(_field_dir(t, m)), "--out", "{out}.geojson"],
+    "free-response": lambda t, m: [
+        *("free-response", "--duration", "1", "--dt", "0.01", "--out", "{out}.nc")
+    ],
+}
+
+
+def _out_files(tmp_path):
+    return sorted(p.name for p in tmp_path.rglob("*") if "in" not in p.relative_to(tmp_path).parts)
+
+
+@pytest.mark.parametrize("command", list(WRITERS))
+def test_output_under_a_file_names_the_folder(tmp_path, monkeypatch, capsys, command):
+    argv = WRITERS[command](tmp_path, monkeypatch)
+    (tmp_path / "file").write_text("not a folder")
+    out = tmp_path / "file" / "sub" / "out"
+    capsys.readouterr()
+    assert cli([a.replace("{out}", str(out)) for a in argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("railslosh: error: ") and "\n" not in err, err
+    assert f"{tmp_path / 'file'}" in err, err
+    assert "Not a directory: a part of the folder's path is a file" in err or (
+        f"{tmp_path / 'file'} is a file, not a directory" in err  # simulate's early check
+    )
+    assert _out_files(tmp_path) == ["file"]
+
+
+@pytest.mark.parametrize("command", list(WRITERS))
+@pytest.mark.parametrize(
+    "code, reason", [(errno.EROFS, "Read-only file system"), (errno.ENOSPC, "No space left")]
+)
+def test_read_only_or_full_folder_names_the_folder(
+    tmp_path, monkeypatch, capsys, command, code, reason
+):
+    import tempfile
+
+    from railslosh.io import atomic
+
+    argv = WRITERS[command](tmp_path, monkeypatch)
+    real = tempfile.mkstemp
+
+    def refuse(*args, dir=None, **kw):
+        if "in" not in Path(dir).relative_to(tmp_path).parts:
+            raise OSError(code, os.strerror(code), dir)
+        return real(*args, dir=dir, **kw)
+
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", refuse)
+    folder = tmp_path / "out"
+    folder.mkdir()  # there, but read-only or full
+    capsys.readouterr()
+    assert cli([a.replace("{out}", str(folder / "result")) for a in argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f"railslosh: error: {folder}: cannot write result.") and "\n" not in err
+    assert reason in err, err
+    assert not [p for p in folder.rglob("*") if p.is_file()]
+
+
+def test_a_full_disk_during_a_netcdf_write_says_so(tmp_path, monkeypatch):
+    """netCDF/HDF5 report a full disk as 'NetCDF: HDF error': the write helper names it."""
+    import shutil
+
+    import xarray as xr
+    from railslosh.errors import OutputError
+    from railslosh.io.netcdf import write_netcdf
+
+    def fill_up(self, path, **kw):
+        Path(path).write_bytes(b"\x89HDF" + bytes(4096))  # a part of the file, then full
+        raise RuntimeError("NetCDF: HDF error")
+
+    usage = shutil.disk_usage(tmp_path)
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", fill_up)
+    monkeypatch.setattr(shutil, "disk_usage", lambda p: usage._replace(free=4096))
+    ds = xr.Dataset({"x": ("run", list(range(100_000)))})
+    with pytest.raises(OutputError) as err:
+        write_netcdf(ds, tmp_path / "runs.nc")
+    assert str(err.value) == (
+        f"{tmp_path}: cannot write runs.nc there (No space left on device: 4.0 KiB free, "
+        "the data are 781.2 KiB; the netCDF library said: NetCDF: HDF error)"
+    )
+    assert list(tmp_path.iterdir()) == []  # no temporary file left behind
+
+
+def test_an_hdf_error_with_room_on_the_disk_is_not_called_a_full_disk(tmp_path, monkeypatch):
+    import xarray as xr
+    from railslosh.io.netcdf import write_netcdf
+
+    def broken(self, path, **kw):
+        raise RuntimeError("NetCDF: HDF error")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    with pytest.raises(RuntimeError, match="HDF error"):
+        write_netcdf(xr.Dataset({"x": ("run", [1.0])}), tmp_path / "a.nc")
+    assert list(tmp_path.iterdir()) == []

@@ -17,3 +17,8 @@ class ParameterError(UserError):
 
 class TrackError(UserError):
     """A track file or track definition is malformed."""
+
+
+class OutputError(UserError):
+    """An output file cannot be written: its folder is missing, read-only or full; the
+    message names the folder and the reason."""

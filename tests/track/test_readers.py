@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from railslosh.errors import TrackError
+from railslosh.errors import OutputError, TrackError
 from railslosh.track.readers import load_track, write_track_csv
 
 REPO = Path(__file__).resolve().parents[2]
@@ -129,8 +129,9 @@ def test_canonical_csv_keeps_estimated_flag(tmp_path):
 
 def test_write_into_missing_directory(tmp_path):
     t = load_track(DATA / "elements.yaml")
-    with pytest.raises(TrackError, match="does not exist"):
+    with pytest.raises(OutputError, match=r"nope: cannot write x.csv there \(No such file or dir"):
         write_track_csv(t, tmp_path / "nope" / "x.csv")
+    assert list(tmp_path.iterdir()) == []
 
 
 # ---------------------------------------------------------------------- malformed input

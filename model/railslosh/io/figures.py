@@ -7,7 +7,7 @@ from contextlib import contextmanager
 from contextvars import ContextVar
 from pathlib import Path
 
-from railslosh.io.atomic import atomic_path
+from railslosh.io.atomic import atomic_path, make_folder
 
 _VECTOR: ContextVar[str | None] = ContextVar("railslosh_vector_copy", default="svg")
 _DEFAULT = object()
@@ -42,7 +42,7 @@ def save_figure(fig, path, *, vector=_DEFAULT, dpi: int = 130) -> list[Path]:
         vector = _VECTOR.get()
     plt = pyplot()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(path)
     targets = [path]
     if vector and path.suffix.lstrip(".") != vector:
         targets.append(path.with_suffix("." + vector))

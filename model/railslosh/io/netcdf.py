@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from railslosh.io.atomic import atomic_path
+from railslosh.errors import OutputError
+from railslosh.io.atomic import atomic_path, make_folder
 
 CONVENTIONS = "CF-1.10"
 BULKY_CHUNK_ROWS = 1024  # rows (runs) per HDF5 chunk of a bulky variable
@@ -123,7 +124,7 @@ def write_netcdf(
     profiles it shrinks by only a third, while raw data is written and read at disk speed.
     ``history`` names what made the file (e.g. a workflow rule); default: the command line."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    make_folder(path)
     ds = ds.copy()
     ds.attrs = _clean_attrs(
         {
@@ -158,5 +159,37 @@ def write_netcdf(
         if enc:
             encoding[name] = enc
     with atomic_path(path, suffix=".tmp") as tmp:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        try:
+            ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+        except (RuntimeError, OSError) as exc:
+            full = _disk_full(path, int(ds.nbytes))
+            if full:
+                raise OutputError(
+                    f"{path.parent}: cannot write {path.name} there (No space left on device: "
+                    f"{full}; the netCDF library said: {str(exc).splitlines()[0]})"
+                ) from None
+            raise
     return path
+
+
+def _disk_full(path: Path, need: int) -> str | None:
+    """What a failed write says about the disk: netCDF/HDF5 reports a full disk as
+    ``NetCDF: HDF error`` only, so a write that fails with less free space in the folder
+    than the data's size (or under 1 MiB) is named as a full disk; None otherwise."""
+    import shutil
+
+    try:
+        free = shutil.disk_usage(path.parent).free
+    except OSError:
+        return None
+    if free >= max(need, 1 << 20):
+        return None
+    return f"{_size(free)} free, the data are {_size(need)}"
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if n < 1024 or unit == "TiB":
+            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
+        n /= 1024
+    return f"{n:.1f} TiB"  # pragma: no cover

@@ -22,7 +22,6 @@ and jsonschema are imported when a configuration is checked.
 from __future__ import annotations
 
 import copy
-import math
 import re
 from collections.abc import Mapping
 from pathlib import Path
@@ -40,6 +39,8 @@ from railslosh.study.config_tracks import (  # noqa: F401  (re-exported)
     track_irregularities,
     track_names,
 )
+from railslosh.study.config_values import check_finite, check_folders, check_model
+from railslosh.study.config_values import key_path as _path
 
 __all__ = [
     "MAX_DS",
@@ -158,13 +159,6 @@ def load_yaml(path) -> dict:
 
 
 # --- schema -------------------------------------------------------------------------------
-
-
-def _path(parts) -> str:
-    out = ""
-    for p in parts:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out
 
 
 _TYPE_NAMES = {
@@ -390,46 +384,14 @@ def _check_outputs(cfg: Mapping) -> None:
         seen[name] = i
 
 
-def _check_finite(node, parts=()) -> None:
-    """Every number of the configuration is finite: NaN and inf (YAML's ``.nan``, ``.inf``,
-    ``--config key=nan``) are refused wherever they appear, naming the key."""
-    if isinstance(node, Mapping):
-        for key, value in node.items():
-            _check_finite(value, (*parts, key))
-    elif isinstance(node, list | tuple):
-        for i, value in enumerate(node):
-            _check_finite(value, (*parts, i))
-    elif isinstance(node, float) and not math.isfinite(node):
-        where = _path(parts) or "the configuration"
-        _fail(f"{where}: must be a finite number, got {node!r} (NaN and inf are not values)")
-
-
-def _check_folders(cfg: Mapping) -> None:
-    for key in ("results_dir", "reports_dir"):
-        if not str(cfg[key]).strip():
-            _fail(
-                f"{key}: empty; give a folder, relative to the working directory "
-                f"(default: {key.split('_')[0]})"
-            )
-
-
-def _check_model(cfg: Mapping) -> None:
-    if not cfg["model"]["store_profiles"]:
-        _fail(
-            "model.store_profiles: false leaves the study's analysis along the rail (field.nc, "
-            "the maps, segments.geojson; docs/field.md) without the damage profiles it maps; "
-            "remove the key (true is the only value a study can run with)"
-        )
-
-
 def validate_study(config: Mapping, schema=None) -> dict:
     """The resolved study configuration (defaults filled in), or :class:`StudyConfigError`.
 
     ``schema`` is the workflow's JSON schema (a mapping or a path); without it ``config``
     must already carry every default (e.g. a resolved configuration)."""
-    _check_finite(config)
+    check_finite(config, _fail)
     cfg = check_schema(config, schema) if schema is not None else copy.deepcopy(dict(config))
-    _check_folders(cfg)
+    check_folders(cfg, _fail)
     if cfg["study"] in RESERVED_STUDY_NAMES:
         _fail(
             f"study: '{cfg['study']}' is the name of the paper reproduction's report; "
@@ -454,7 +416,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
     check_sampling(cfg["sampling"], _fail)
     check_tracks(cfg, _fail)
     _check_geometry(cfg)
-    _check_model(cfg)
+    check_model(cfg, _fail)
     _check_outputs(cfg)
     if cfg["paper"]["enabled"]:
         track = Path(cfg["paper"]["track"])

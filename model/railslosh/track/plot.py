@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from railslosh.errors import UserError
+from railslosh.io.atomic import check_folder
 from railslosh.io.figures import save_figure
 from railslosh.track.geometry import Track
 
@@ -31,8 +32,7 @@ def plot_track(track: Track, out, *, radius: bool = False, dpi: int = 150) -> Pa
             f"{out}: unknown figure format {out.suffix or '(no extension)'!r}; allowed: "
             + ", ".join("." + f for f in PLOT_FORMATS)
         )
-    if not out.parent.is_dir():
-        raise UserError(f"{out}: directory {out.parent} does not exist")
+    check_folder(out)  # before the drawing: OutputError naming the folder
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(8.0, 9.0), layout="constrained")

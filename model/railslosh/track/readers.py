@@ -389,7 +389,4 @@ def atomic_write_text(path: Path, text: str) -> None:
     """Write via a temporary file in the same directory and ``os.replace``."""
     from railslosh.io.atomic import atomic_write_text as _write
 
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise TrackError(f"{path}: directory {path.parent} does not exist")
-    _write(path, text, make_parents=False)
+    _write(Path(path), text, make_parents=False)  # a missing folder: OutputError naming it

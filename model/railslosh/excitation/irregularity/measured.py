@@ -152,8 +152,6 @@ def write_irregularity_csv(path, station, cross_level, alignment, *, comments=()
             raise TrackError(f"{path}: {name} has a NaN or infinite value; nothing written")
     if cols[0].size < 2 or np.any(np.diff(cols[0]) <= 0):
         raise TrackError(f"{path}: stations must increase and there must be at least 2")
-    if not path.parent.is_dir():
-        raise TrackError(f"{path}: directory {path.parent} does not exist")
     head = [f"# {' '.join(str(c).split())}" for c in comments]
     head.append(",".join(COLUMNS))
     body = "\n".join(
