@@ -423,3 +423,119 @@ def test_an_hdf_error_with_room_on_the_disk_is_not_called_a_full_disk(tmp_path, 
     with pytest.raises(RuntimeError, match="HDF error"):
         write_netcdf(xr.Dataset({"x": ("run", [1.0])}), tmp_path / "a.nc")
     assert list(tmp_path.iterdir()) == []
+
+
+# --- the size check before the DAG ---------------------------------------------------------------
+
+
+def test_a_huge_n_is_refused_with_its_memory_estimate():
+    cfg = load_config("tiny")
+    cfg["sampling"]["n"] = 2**30  # 6.4e9 runs: the design alone is 190 GiB
+    text = _refused(cfg)
+    assert text.startswith("sampling.n = 1073741824: 6.44e+09 runs (tracks up to 1.62e+04 stations")
+    assert "TiB of memory, more than this machine's" in text
+    assert text.endswith(
+        "set confirm_large: true to run it anyway (e.g. on a cluster with larger nodes)"
+    )
+
+
+def test_a_huge_max_n_is_refused():
+    cfg = load_config("tiny")
+    cfg["sampling"].update(until_ci=0.02, max_n=2**34)
+    assert _refused(cfg).startswith("sampling.max_n = 17179869184: 1.03e+11 runs")
+
+
+def test_confirm_large_lets_a_large_study_through():
+    cfg = load_config("tiny")
+    cfg["sampling"]["n"] = 2**30
+    cfg["confirm_large"] = True
+    assert validate_study(cfg, SCHEMA)["confirm_large"] is True
+
+
+def test_memory_estimate_of_a_simulate_job(monkeypatch):
+    from railslosh.study import config_size
+
+    cfg = load_config("tiny")
+    cfg["track_options"] = {
+        "ds": 0.01
+    }  # main-line: (8000 m + 100 m lead-in) / 0.01 m + 1 = 810001 stations
+    monkeypatch.setattr(config_size, "physical_memory", lambda: 100 * 2**20)
+    text = _refused(cfg)
+    # 40 runs x (2 x 800 segments x 8 B + 512 B) + 8.1e5 stations x 256 B = 198.3 MiB
+    assert "a simulate job of track main-line needs ~198.3 MiB of memory, more than this " in text
+    assert (
+        "machine's 100.0 MiB; lower sampling.n, lower chunk_size, or raise track_options.ds" in text
+    )
+
+
+def test_too_many_jobs_are_refused():
+    cfg = load_config("tiny")
+    cfg["sampling"]["n"] = 2**14  # 98304 runs in chunks of 1: 3 x 98304 jobs
+    cfg["chunk_size"] = 1
+    text = _refused(cfg)
+    assert text.startswith("sampling.n = 16384: 9.83e+04 runs in chunks of chunk_size = 1 make ")
+    assert "2.95e+05 jobs, more than Snakemake's DAG takes in reasonable time (100000)" in text
+
+
+def test_more_than_a_week_of_this_machine_is_refused(monkeypatch):
+    from railslosh.study import config_size
+
+    cfg = load_config("tiny")
+    monkeypatch.setattr(config_size, "cores", lambda: 1)
+    monkeypatch.setattr(config_size, "SECONDS_PER_STEP", 1.0)  # a slow machine: 1 s a step
+    text = _refused(cfg)
+    # 96 runs x (8000 m + 100 m lead-in) / 0.5 m + 1 stations on main-line, and paper-path
+    assert text.startswith("sampling.n = 16: 96 runs x stations (up to 1.62e+04 on main-line,")
+    assert "track_options.ds = 0.5 m, model.lead_in = 100 m)" in text and "days on this" in text
+
+
+def test_a_lead_in_beyond_10_km_is_refused():
+    cfg = load_config("tiny")
+    cfg["model"] = {"lead_in": 1e9}
+    assert _refused(cfg) == "model.lead_in: must be <= 10000, got 1000000000.0"
+
+
+def test_the_schema_and_the_library_agree_on_the_longest_lead_in():
+    import yaml
+    from railslosh.simulation.lead_in import MAX_LEAD_IN, check_lead_in
+
+    schema = yaml.safe_load(SCHEMA.read_text())
+    assert schema["properties"]["model"]["properties"]["lead_in"]["maximum"] == MAX_LEAD_IN
+    for bad in (1e9, math.nan, -1.0):
+        with pytest.raises(
+            UserError, match=r"lead_in = .* m: must be a finite length in \[0, 10000\]"
+        ):
+            check_lead_in(bad)
+
+
+def test_free_response_of_a_huge_duration_is_refused_before_allocating(tmp_path, capsys):
+    out = tmp_path / "fr.nc"
+    assert cli(["free-response", "--duration", "1e7", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(
+        "railslosh: error: duration 1e+07 s at dt 0.001 s (1e+10 time steps) needs ~"
+    )
+    assert "GiB of memory, more than this machine's" in err and err.endswith("or raise --dt")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("command", ["info", "convert"])
+def test_a_grid_too_fine_for_the_memory_is_refused(tmp_path, capsys, command):
+    argv = ["track", command, str(ROOT / "tracks" / "main-line.yaml"), "--ds", "1e-6"]
+    assert cli(argv + (["--out", str(tmp_path / "x.csv")] if command == "convert" else [])) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(
+        "railslosh: error: track 'main-line': ds = 1e-06 m on its 8000 m (8e+09 stations) needs ~"
+    )
+    assert err.endswith("raise ds (track_options.ds, --ds)") and list(tmp_path.iterdir()) == []
+
+
+def test_snakemake_refuses_a_huge_n_before_the_dag(tmp_path):
+    from conftest import snakemake, tiny_config, write_config
+
+    cfg = tiny_config(sampling={"method": "sobol", "n": 2**30, "seed": 5})
+    proc = snakemake(tmp_path, "-n", configfile=write_config(tmp_path, cfg), timeout=120)
+    lines = [x for x in proc.stderr.splitlines() if x.startswith("railslosh: configuration error")]
+    assert proc.returncode != 0 and len(lines) == 1, proc.stderr[-2000:]
+    assert "sampling.n = 1073741824: 6.44e+09 runs" in lines[0]
+    assert "Traceback" not in proc.stdout + proc.stderr and not (tmp_path / "results").exists()

@@ -84,7 +84,7 @@ properties:
         default: [frozen, damped]
       store_profiles: {type: boolean, default: true, description: keep the damage profile of every run}
       unloading_limit: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.6, description: "wheel unloading dQ/Q0 above which a run is unsafe (EN 14363 / UIC 518)"}
-      lead_in: {type: number, minimum: 0, default: 100.0, description: "m, the transition from a straight into a track that starts in a curve (docs/model.md)"}
+      lead_in: {type: number, minimum: 0, maximum: 10000, default: 100.0, description: "m, the transition from a straight into a track that starts in a curve (docs/model.md); at most 10 km"}
   sampling:
     type: object
     additionalProperties: false
@@ -151,6 +151,10 @@ properties:
                  peak_increment_frozen, peak_increment_damped]
         rail: {enum: [right, left], default: right}
         transform: {enum: [none, log], default: none}
+  confirm_large:
+    type: boolean
+    default: false
+    description: "run a study above the size check (memory of its largest job beyond this machine's, more than 100000 jobs, or more than a week of this machine's cores; docs/workflow.md)"
   chunk_size:
     type: integer
     minimum: 1

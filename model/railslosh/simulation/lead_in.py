@@ -19,6 +19,22 @@ from __future__ import annotations
 import numpy as np
 
 DEFAULT_LEAD_IN = 100.0  # m, a typical transition length
+#: longest lead-in (m; the schema's model.lead_in maximum): a transition of real lines is
+#: at most a few hundred metres, and each lead-in station costs a step of every run
+MAX_LEAD_IN = 10_000.0
+
+
+def check_lead_in(length: float) -> float:
+    """``length`` (m) if it is a finite lead-in of 0 .. MAX_LEAD_IN m, else ParameterError."""
+    from railslosh.errors import ParameterError
+
+    value = float(length)
+    if not 0 <= value <= MAX_LEAD_IN:  # also NaN
+        raise ParameterError(
+            f"lead_in = {value:g} m: must be a finite length in [0, {MAX_LEAD_IN:g}] m (a "
+            "transition into the first curve; docs/model.md, 'Initial state')"
+        )
+    return value
 
 
 def needs_lead_in(signals: np.ndarray) -> bool:
@@ -30,7 +46,7 @@ def lead_in_state(
     system, disc, excitation, x_rest: np.ndarray, length: float, ds: float
 ) -> np.ndarray:
     """State (N, n) at the first station after the lead-in from rest state ``x_rest``."""
-    n_steps = int(round(length / ds))
+    n_steps = int(round(check_lead_in(length) / ds))
     if n_steps < 1 or not needs_lead_in(excitation.signals):
         return x_rest
     ramp = np.arange(n_steps + 1) / n_steps  # 0 .. 1 on the lead-in stations

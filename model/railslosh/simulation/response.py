@@ -13,6 +13,7 @@ import xarray as xr
 from railslosh import dynamics
 from railslosh.engine.history import history
 from railslosh.errors import ParameterError
+from railslosh.memory import check_fits
 from railslosh.quantities.inputs import RUN_QUANTITIES
 from railslosh.simulation.setup import as_track, prepare, prepare_batch
 from railslosh.vehicle.parameters import PARAMETERS
@@ -202,6 +203,11 @@ def free_response(
     _check_stable(stable, p, n_runs)
     disc = dynamics.discretise(system, dt, "zoh")
     n_steps = int(round(duration / dt)) + 1
+    check_fits(  # the states and outputs of every step are kept
+        8.0 * system.n_runs * n_steps * (2 * system.n_states + system.Cz.shape[1] + 1),
+        f"duration {duration:g} s at dt {dt:g} s ({n_steps:.3g} time steps)",
+        "shorten --duration or raise --dt",
+    )
     x = np.zeros((system.n_runs, system.n_states))
     if cargo == "frozen":
         x[:, 1] = -initial_slosh_rate  # phi' = -theta'

@@ -13,7 +13,7 @@ from railslosh.constants import KMH
 from railslosh.errors import ParameterError
 from railslosh.excitation import irregular
 from railslosh.quantities.inputs import RUN_QUANTITIES
-from railslosh.simulation.lead_in import DEFAULT_LEAD_IN, lead_in_state
+from railslosh.simulation.lead_in import DEFAULT_LEAD_IN, check_lead_in, lead_in_state
 from railslosh.vehicle.parameters import resolve
 
 
@@ -129,7 +129,7 @@ def prepare_batch(
     v = v_kmh * KMH
     disc = dynamics.discretise(system, trk.ds / v, hold)
     exc = excitation.build(trk, p, v, channels, inputs)
-    if lead_in > 0:
+    if check_lead_in(lead_in) > 0:
         x0 = lead_in_state(
             system, disc, exc, np.zeros((system.n_runs, system.n_states)), lead_in, trk.ds
         )

@@ -29,6 +29,7 @@ from pathlib import Path
 from railslosh.errors import UserError
 from railslosh.study.config_irregularity import check_irregularity
 from railslosh.study.config_sampling import check_sampling
+from railslosh.study.config_size import check_size
 from railslosh.study.config_tracks import (  # noqa: F401  (re-exported)
     RESERVED_TRACK_NAMES,
     TRACK_NAME,
@@ -417,6 +418,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
     check_tracks(cfg, _fail)
     _check_geometry(cfg)
     check_model(cfg, _fail)
+    check_size(cfg, _fail)
     _check_outputs(cfg)
     if cfg["paper"]["enabled"]:
         track = Path(cfg["paper"]["track"])

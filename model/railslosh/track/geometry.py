@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 
 from railslosh.errors import ParameterError, TrackError
+from railslosh.memory import BYTES_PER_STATION, check_fits
 
 #: Standard gravity (m/s^2) used in the cant term of the lateral acceleration.
 G = 9.80665
@@ -331,6 +332,13 @@ def track_from_arrays(
     length = float(s[-1])
     if length < ds:
         raise TrackError(f"{where}: length {length:g} m is shorter than ds = {ds:g} m")
+    stations = length / ds + 1
+    check_fits(  # before the grid is allocated
+        stations * BYTES_PER_STATION,
+        f"{where}: ds = {ds:g} m on its {length:g} m ({stations:.3g} stations)",
+        "raise ds (track_options.ds, --ds)",
+        error=TrackError,
+    )
     s = _snap(s, ds)
     grid = station_grid(length, ds)
     return Track(
