@@ -539,3 +539,77 @@ def test_snakemake_refuses_a_huge_n_before_the_dag(tmp_path):
     assert proc.returncode != 0 and len(lines) == 1, proc.stderr[-2000:]
     assert "sampling.n = 1073741824: 6.44e+09 runs" in lines[0]
     assert "Traceback" not in proc.stdout + proc.stderr and not (tmp_path / "results").exists()
+
+
+# --- track plausibility warnings ---------------------------------------------------------------
+
+
+def _info_warnings(capsys, argv):
+    assert cli(["track", "info", *argv]) == 0
+    captured = capsys.readouterr()
+    assert "length:" in captured.out  # the info is printed: a warning, not a refusal
+    return [line for line in captured.err.splitlines() if line]
+
+
+def test_a_tight_radius_is_a_warning(tmp_path, capsys):
+    path = tmp_path / "tight.yaml"
+    path.write_text(
+        "elements:\n  - {kind: straight, length: 100}\n  - {kind: arc, length: 5, radius: 0.1}\n"
+        "  - {kind: straight, length: 100}\n"
+    )
+    (line,) = _info_warnings(capsys, [str(path), "--ds", "0.1"])
+    assert line.startswith(f"warning: {path}: radius 0.1 m at station 100")
+    assert "is below 50 m (" in line and "is the unit right (m, not km; curvature in 1/m)?" in line
+
+
+def test_cant_on_a_straight_is_a_warning(tmp_path, capsys):
+    path = tmp_path / "cant.yaml"
+    path.write_text("elements:\n  - {kind: straight, length: 200, cant: 0.2}\n")
+    (line,) = _info_warnings(capsys, [str(path)])
+    assert line.startswith(
+        f"warning: {path}: cant +0.2 m at station 0 m on a straight (401 stations"
+    )
+
+
+def test_a_path_that_doubles_back_is_a_warning(tmp_path, capsys):
+    path = tmp_path / "back.csv"
+    xs = [*range(0, 501, 50), *range(450, -1, -50)]  # east 500 m, then back west on itself
+    ys = [0.0] * 11 + [5.0] * 10
+    path.write_text("x,y\n" + "".join(f"{x},{y}\n" for x, y in zip(xs, ys, strict=True)))
+    lines = _info_warnings(capsys, [str(path)])
+    assert lines[0].startswith(f"warning: {path}: the path doubles back on itself at line 12")
+    assert "(station 500.0 m, a turn of 174 degrees; 1 such points)" in lines[0]
+
+
+def test_a_grid_coarser_than_the_elements_is_a_warning(tmp_path, capsys):
+    path = tmp_path / "short.yaml"
+    path.write_text(
+        "elements:\n  - {kind: straight, length: 60}\n"
+        "  - {kind: transition, length: 40, radius_start: inf, radius_end: 300, cant_start: 0,"
+        " cant_end: 0.1}\n  - {kind: arc, length: 55, radius: 300, cant: 0.1}\n"
+    )
+    (line,) = _info_warnings(capsys, [str(path), "--ds", "50"])
+    assert line == (
+        f"warning: {path}: ds = 50 m is coarser than the shortest element (40 m, element 2 "
+        "at station 60 m): the grid misses its shape; use ds <= 20 m"
+    )
+
+
+def test_the_bundled_tracks_give_no_warning(capsys):
+    for path in sorted((ROOT / "tracks").iterdir()):
+        assert _info_warnings(capsys, [str(path)]) == [], path
+
+
+def test_the_study_logs_a_tracks_warnings(tmp_path):
+    from conftest import snakemake, tiny_config, workdir, write_config
+
+    wd = workdir(tmp_path)
+    track = wd / "canted.yaml"
+    track.write_text("elements:\n  - {kind: straight, length: 300, cant: 0.05}\n")
+    cfg = write_config(wd, tiny_config(tracks=[str(track)], paper={"enabled": False}))
+    proc = snakemake(wd, "results/tiny/canted/track.nc", configfile=cfg, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    log = (wd / "results" / "tiny" / "logs" / "prepare_track" / "canted.log").read_text()
+    assert (
+        f"prepare_track canted: warning: {track}: cant +0.05 m at station 0 m on a straight" in log
+    )

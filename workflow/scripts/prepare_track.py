@@ -6,10 +6,12 @@ By hand: python workflow/scripts/prepare_track.py [--configfile FILE] [track=NAM
 
 import dataclasses
 import json
+import warnings
 
 from _helpers import history, job_name, mock_snakemake
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
+from railslosh.track.plausibility import TrackWarning
 from railslosh.track.readers import load_track
 from railslosh.track.store import track_dataset
 
@@ -17,7 +19,11 @@ from railslosh.track.store import track_dataset
 def main(snakemake):
     options = {k: v for k, v in snakemake.params.options.items() if v is not None}
     with job_log(snakemake.log[0], job_name(snakemake)) as log:
-        track = load_track(snakemake.input[0], **options)
+        with warnings.catch_warnings(record=True) as caught:  # plausibility: in the log
+            warnings.simplefilter("always", TrackWarning)
+            track = load_track(snakemake.input[0], **options)
+        for w in caught:
+            log.warning("warning: %s", w.message)
         # the study's name of the track (a scenario may run one file with irregularities)
         track = dataclasses.replace(track, name=snakemake.wildcards.track)
         data = track_dataset(track)

@@ -10,9 +10,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
 from railslosh.cli.args import finite_float
 from railslosh.errors import ParameterError, UserError
+
+_PYTHON_SHOWWARNING = warnings.showwarning
 
 
 def _params(assignments: list[str] | None) -> dict[str, float]:
@@ -330,11 +333,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A track's plausibility warning as one line; any other warning as Python shows it."""
+    from railslosh.track.plausibility import TrackWarning
+
+    if issubclass(category, TrackWarning):
+        print(f"warning: {message}", file=sys.stderr)
+    else:
+        _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.func(args) or 0)
     except UserError as exc:
         print(f"railslosh: error: {exc}", file=sys.stderr)
         return 2

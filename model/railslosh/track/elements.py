@@ -10,6 +10,7 @@ import numpy as np
 
 from railslosh.errors import TrackError
 from railslosh.track.geometry import MAX_CANT, Track, track_from_arrays
+from railslosh.track.plausibility import check_grid
 
 ELEMENT_KINDS = ("straight", "arc", "transition")
 _ELEMENT_KEYS = (
@@ -162,6 +163,7 @@ def track_from_elements(
     ends = np.cumsum(lengths)
     # each element starts where the previous one ends (ends - lengths can round below it)
     starts = np.concatenate(([0.0], ends[:-1]))
+    check_grid(lengths, starts, ds, source)
     s = np.column_stack((starts, ends)).ravel()
     k = np.array([(e[1], e[2]) for e in elements]).ravel()
     u = np.array([(e[3], e[4]) for e in elements]).ravel()

@@ -34,6 +34,7 @@ import numpy as np
 
 from railslosh.errors import TrackError
 from railslosh.track.geometry import DEFAULT_DS, Track, station_grid
+from railslosh.track.plausibility import check_path
 
 #: Default standard deviation (m) of the Gaussian heading-derivative kernel.
 DEFAULT_SMOOTHING_LENGTH = 50.0
@@ -148,6 +149,7 @@ def track_from_polyline(
     ``estimated=True``."""
     where = where or source or f"track {name!r}"
     sl = check_smoothing_length(smoothing_length, ds, where)
+    check_path(x, y, where, point_label)  # a warning: points out of order
     station, kappa = estimate_curvature(
         x, y, ds=ds, smoothing_length=sl, where=where, point_label=point_label
     )

@@ -33,6 +33,7 @@ from railslosh.track.elements import (
     track_from_elements,
 )
 from railslosh.track.geometry import DEFAULT_DS, Track, check_cant_side, track_from_arrays
+from railslosh.track.plausibility import check_grid, check_track
 from railslosh.track.polyline import chain_osm_line, load_geojson, read_json, track_from_polyline
 
 __all__ = ["load_track", "write_track_csv", "chain_osm_line", "ELEMENT_KINDS"]
@@ -70,8 +71,11 @@ def load_track(
     inner rail of a curve is an error naming the station unless ``allow_reverse_cant``."""
     if isinstance(path, Track):
         return path
-    track = _load(path, ds, smoothing_length, line_name)
-    return check_cant_side(track, str(path), allow_reverse_cant)
+    track = check_cant_side(
+        _load(path, ds, smoothing_length, line_name), str(path), allow_reverse_cant
+    )
+    check_track(track, str(path))  # warnings: a tight radius, cant on a straight
+    return track
 
 
 def _load(path, ds, smoothing_length, line_name) -> Track:
@@ -202,6 +206,7 @@ def _read_ttobench(path: Path, ds: float, data: dict) -> Track:
             f"the last curvature position {pos[-1]:g} m"
         )
     ends = pos[1:] + [length]
+    check_grid(np.subtract(ends, pos), pos, ds, str(path), what="curvature entry")
     s = np.column_stack((pos, ends)).ravel()
     k = np.column_stack((k_start, k_end)).ravel()
     meta = data.get("metadata") if isinstance(data.get("metadata"), dict) else {}
