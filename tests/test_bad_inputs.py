@@ -613,3 +613,76 @@ def test_the_study_logs_a_tracks_warnings(tmp_path):
     assert (
         f"prepare_track canted: warning: {track}: cant +0.05 m at station 0 m on a straight" in log
     )
+
+
+# --- outputs with no variance -----------------------------------------------------------------
+
+
+def test_a_constant_output_is_reported_as_constant_without_indices():
+    import numpy as np
+    import xarray as xr
+    from railslosh.study.core import analyse, problem, sample_dataset
+    from railslosh.study.report import findings, index_table, refusals
+    from railslosh.study.stopping import widest_ci
+
+    spec = {
+        "fill_level": {"distribution": U, "low": 0.3, "high": 0.9},
+        "speed_kmh": {"distribution": U, "low": 30, "high": 70},
+    }
+    samples = sample_dataset(problem(spec), {"n": 64, "seed": 3})
+    v, f = samples["speed_kmh"].values, samples["fill_level"].values
+    n = v.size
+    runs = xr.Dataset(
+        {
+            "peak_force": (("run", "rail"), np.stack([v + 0.1 * f, v], 1)),  # speed dominates
+            "lift_off": (("run", "rail"), np.zeros((n, 2))),  # a flag that never fires
+            **{k: ("run", samples[k].values) for k in spec},
+        },
+        coords={"rail": ["right", "left"], "run": np.arange(n)},
+    )
+    outs = [{"quantity": "peak_force"}, {"quantity": "lift_off"}]
+    ind = analyse(runs, samples, outs, {"num_resamples": 20, "convergence_resamples": 10})
+    assert json.loads(ind.attrs["constant"]) == {"lift_off_right": 0.0}
+    assert np.all(np.isnan(ind["ST"].sel(output="lift_off_right")))  # no indices, not 0
+    # y = v + 0.1 f: ST of speed = var(v) / var(y) ~ 1 (v uniform on 40 km/h, f on 0.6)
+    assert float(ind["ST"].sel(output="peak_force_right", parameter="speed_kmh")) > 0.95
+    table = index_table(ind)
+    rows = table.splitlines()[2:]
+    assert len(rows) == 1 and rows[0].startswith("| peak_force_right |")  # no lift_off row
+    lines = findings(ind)
+    assert len(lines) == 1 and lines[0].startswith("- **peak_force_right**: most influential speed")
+    assert refusals(ind) == [
+        "- **lift_off_right** is constant: 0 in every run of the design, so it has no variance "
+        "to apportion and no indices (a flag that never fires, a share that is always 0)"
+    ]
+    assert widest_ci({"t": ind})["output"] == "peak_force_right"  # until_ci skips it
+
+
+def test_a_single_analysed_output_gets_the_right_indices():
+    """With one output left (the constant one set aside), the design's Y is one column: the
+    estimators standardised it in place through a view, prefix by prefix, and the full
+    design's ST of speed came out 0.096 instead of ~1 (y = v + 0.1 f)."""
+    import numpy as np
+    import xarray as xr
+    from railslosh.study import estimators as est
+    from railslosh.study.core import analyse, problem, sample_dataset
+
+    spec = {
+        "fill_level": {"distribution": U, "low": 0.3, "high": 0.9},
+        "speed_kmh": {"distribution": U, "low": 30, "high": 70},
+    }
+    samples = sample_dataset(problem(spec), {"n": 64, "seed": 3})
+    v, f = samples["speed_kmh"].values, samples["fill_level"].values
+    y = v + 0.1 * f
+    Y = y[:, None].copy()
+    est.zero_variance(Y)
+    assert np.array_equal(Y[:, 0], y)  # its argument is left as it was
+    runs = xr.Dataset(
+        {"peak_force": (("run", "rail"), np.stack([y, y], 1))},
+        coords={"rail": ["right", "left"], "run": np.arange(v.size)},
+    )
+    ind = analyse(runs, samples, [{"quantity": "peak_force"}], {"num_resamples": 20})
+    # var(v) = 40^2 / 12 = 133 (km/h)^2, var(0.1 f) = 0.01 * 0.6^2 / 12 = 3e-4: ST(fill) = 2.3e-6
+    st = ind["ST"].sel(output="peak_force_right")
+    assert float(st.sel(parameter="speed_kmh")) == pytest.approx(1.0, abs=0.01)
+    assert float(st.sel(parameter="fill_level")) < 1e-4

@@ -36,13 +36,20 @@ def analyse(
     n_base = int(samples.attrs["base_samples"])
     second = bool(samples.attrs["second_order"])
     names = [output_name(s) for s in outputs]
-    ys, refused = {}, {}
+    ys, refused, constant = {}, {}, {}
     for name, spec in zip(names, outputs, strict=True):
         y = output_values(runs, spec)
         try:
             check_complete(runs, y, f"output '{name}'", prob)
         except StudyError as exc:  # analyse the others; say why this one is not
             refused[name] = str(exc)
+            continue
+        if is_constant(y):  # a flag that never fires: no variance to apportion
+            constant[name] = float(y[0])
+            refused[name] = (
+                f"constant: {float(y[0]):g} in every one of the {y.size} runs (no variance: "
+                "no indices)"
+            )
             continue
         ys[name] = y
     if not ys:
@@ -85,10 +92,18 @@ def analyse(
             "bootstrap_seed": kw["seed"],
             "outputs": json.dumps(list(outputs)),
             "refused": json.dumps(refused),
+            "constant": json.dumps(constant),
             "skewness_threshold": SKEWNESS_THRESHOLD,
         }
     )
     return out
+
+
+def is_constant(y: np.ndarray) -> bool:
+    """True if ``y`` is constant up to rounding: ``ptp(y) <= 4 eps max|y|`` (the criterion of
+    :func:`railslosh.study.estimators.zero_variance`, without standardising ``y``)."""
+    hi, lo = float(np.max(y)), float(np.min(y))
+    return hi - lo <= 4 * np.finfo(float).eps * max(abs(hi), abs(lo))
 
 
 def pawn_median(prob: dict, X: np.ndarray, y: np.ndarray, *, seed: int, slices: int = 10):

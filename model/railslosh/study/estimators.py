@@ -120,7 +120,9 @@ def _row_blocks(Y: np.ndarray, transposed: bool = False):
     width = max(1, ROW_ELEMENTS // max(n, 1))
     for a in range(0, m, width):
         b = min(a + width, m)
-        yield a, b, (Y[a:b].copy() if transposed else np.ascontiguousarray(Y[:, a:b].T))
+        # always a copy: the rows are standardised in place, and ascontiguousarray would
+        # return a view of a single column (the caller's Y, e.g. a prefix of the design)
+        yield a, b, (Y[a:b].copy() if transposed else np.array(Y[:, a:b].T, order="C"))
 
 
 def _standardise_rows(yt: np.ndarray):

@@ -20,8 +20,17 @@ def _fmt(v, ci=None):
     return f"{v:.3f}" if ci is None else f"{v:.3f} ± {ci:.3f}"
 
 
+def _constant(ind: xr.Dataset) -> dict:
+    """The outputs that were constant over the design (no indices): name -> value."""
+    import json
+
+    return json.loads(ind.attrs.get("constant", "{}"))
+
+
 def index_table(ind: xr.Dataset) -> str:
+    """The indices of every analysed output; a constant output has none (no row)."""
     params = [str(p) for p in ind["parameter"].values]
+    ind = ind.sel(output=[o for o in ind["output"].values if str(o) not in _constant(ind)])
     lines = []
     if "S1" in ind:
         lines.append(
@@ -66,7 +75,10 @@ def findings(ind: xr.Dataset, threshold_ci: float = 0.05) -> list[str]:
     out = []
     if "ST" not in ind:
         return out
+    constant = _constant(ind)
     for o in ind["output"].values:
+        if str(o) in constant:  # no indices: no "most influential"
+            continue
         s = ind.sel(output=o)
         st = s["ST"].values
         order = np.argsort(st)[::-1]
@@ -120,8 +132,13 @@ def pawn_table(ind: xr.Dataset) -> str:
 def refusals(ind: xr.Dataset) -> list[str]:
     import json
 
+    constant = _constant(ind)
     return [
-        f"- **{o}** not analysed: {msg}"
+        f"- **{o}** is constant: {constant[o]:g} in every run of the design, so it has no "
+        "variance to apportion and no indices (a flag that never fires, a share that is "
+        "always 0)"
+        if o in constant
+        else f"- **{o}** not analysed: {msg}"
         for o, msg in json.loads(ind.attrs.get("refused", "{}")).items()
     ]
 
