@@ -686,3 +686,56 @@ def test_a_single_analysed_output_gets_the_right_indices():
     st = ind["ST"].sel(output="peak_force_right")
     assert float(st.sel(parameter="speed_kmh")) == pytest.approx(1.0, abs=0.01)
     assert float(st.sel(parameter="fill_level")) < 1e-4
+
+
+def test_track_warnings_show_even_with_python_warnings_ignored(tmp_path):
+    import subprocess
+    import sys
+
+    path = tmp_path / "cant.yaml"
+    path.write_text("elements:\n  - {kind: straight, length: 200, cant: 0.2}\n")
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "model"), "PYTHONWARNINGS": "ignore"}
+    proc = subprocess.run(
+        [sys.executable, "-W", "ignore", "-m", "railslosh", "track", "info", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+    )
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f"warning: {path}: cant +0.2 m at station 0 m on a straight (401 stations with cant and "
+        "no curvature): cant belongs to curves and their transitions"
+    ]
+
+
+# --- through Snakemake: the configuration's own checks, one line -------------------------------
+
+
+def _one_config_error(proc, wd) -> str:
+    lines = [x for x in proc.stderr.splitlines() if x.startswith("railslosh: configuration error")]
+    assert proc.returncode != 0 and len(lines) == 1, proc.stderr[-2000:]
+    assert "Traceback" not in proc.stdout + proc.stderr and not (wd / "results").exists()
+    return lines[0]
+
+
+def test_snakemake_latin1_config_yaml_names_line_and_column(tmp_path):
+    from conftest import CONFIGS, snakemake, workdir
+
+    wd = workdir(tmp_path)
+    text = "# Zürich\n" + (CONFIGS / "tiny.yaml").read_text()
+    (wd / "config.yaml").write_bytes(text.encode("latin-1"))
+    line = _one_config_error(snakemake(wd, "-n", timeout=120), wd)
+    assert line.endswith("config.yaml:1:4: not UTF-8 text (byte 0xfc; a Latin-1 or Windows-1252 "
+                         "file?): save the configuration as UTF-8")  # fmt: skip
+
+
+def test_snakemake_nan_from_the_command_line(tmp_path):
+    from conftest import snakemake, tiny_config, write_config
+
+    cfg = write_config(tmp_path, tiny_config())
+    proc = snakemake(tmp_path, "-n", "--config", "chunk_size=nan", configfile=cfg, timeout=120)
+    line = _one_config_error(proc, tmp_path)
+    assert line.endswith(
+        "chunk_size: must be a finite number, got nan (NaN and inf are not values)"
+    )

@@ -347,7 +347,10 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
+        from railslosh.track.plausibility import TrackWarning
+
         with warnings.catch_warnings():
+            warnings.simplefilter("always", TrackWarning)  # the tool's own, even with -W ignore
             warnings.showwarning = _show_warning
             return int(args.func(args) or 0)
     except UserError as exc:
