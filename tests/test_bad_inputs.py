@@ -739,3 +739,35 @@ def test_snakemake_nan_from_the_command_line(tmp_path):
     assert line.endswith(
         "chunk_size: must be a finite number, got nan (NaN and inf are not values)"
     )
+
+
+def test_the_new_dag_time_checks_import_no_numpy():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, railslosh.study.config, railslosh.study.config_size, "
+        "railslosh.study.config_values, railslosh.memory; print('numpy' in sys.modules)"
+    )
+    env = {**os.environ, "PYTHONPATH": str(ROOT / "model")}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env)
+    assert out.stdout.strip() == "False", out.stderr
+
+
+def test_an_fra_class_that_is_not_a_number_is_one_line(capsys):
+    argv = ["simulate", "--track", PAPER, "--speed-kmh", "50", "--irregularity", "fra:x"]
+    assert cli(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == "railslosh: error: --irregularity 'fra:x': the FRA class is a number 1-6 (fra:4)"
+
+
+def test_sizes_in_words():
+    from railslosh.memory import size
+
+    assert [size(n) for n in (5, 2048, 3 * 2**30, 2**50, 1e300)] == [
+        "5 B",
+        "2.0 KiB",
+        "3.0 GiB",
+        "1.0 PiB",
+        "8.88e+284 PiB",
+    ]

@@ -35,11 +35,11 @@ def cores() -> int:
 def size(n: float) -> str:
     """Bytes in words: ``298.0 GiB``."""
     n = float(n)
-    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
-        if n < 1024 or unit == "PiB":
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if n < 1024:
             return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
         n /= 1024
-    return f"{n:.1f} EiB"  # pragma: no cover
+    return f"{n:.1f} PiB" if n < 1e4 else f"{n:.3g} PiB"
 
 
 def check_fits(nbytes: float, what: str, hint: str, error=ParameterError) -> None:

@@ -138,9 +138,16 @@ def _irregular_track(args):
                 "erri:low, erri:high) or a measured CSV file"
             )
         key = "class" if name == "fra" else "level"
+        if name == "fra":
+            try:
+                level = float(level)
+            except ValueError:
+                raise UserError(
+                    f"--irregularity {text!r}: the FRA class is a number 1-6 (fra:4)"
+                ) from None
         source = {
             "spectrum": name,
-            key: float(level) if name == "fra" else level,
+            key: level,
             "seed": args.irregularity_seed,
         }
         if args.irregularity_band:

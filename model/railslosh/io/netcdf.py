@@ -13,6 +13,7 @@ import xarray as xr
 
 from railslosh.errors import OutputError
 from railslosh.io.atomic import atomic_path, make_folder
+from railslosh.memory import size
 
 CONVENTIONS = "CF-1.10"
 BULKY_CHUNK_ROWS = 1024  # rows (runs) per HDF5 chunk of a bulky variable
@@ -184,12 +185,4 @@ def _disk_full(path: Path, need: int) -> str | None:
         return None
     if free >= max(need, 1 << 20):
         return None
-    return f"{_size(free)} free, the data are {_size(need)}"
-
-
-def _size(n: float) -> str:
-    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
-        if n < 1024 or unit == "TiB":
-            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
-        n /= 1024
-    return f"{n:.1f} TiB"  # pragma: no cover
+    return f"{size(free)} free, the data are {size(need)}"

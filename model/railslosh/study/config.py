@@ -463,10 +463,16 @@ def main(argv=None) -> int:
     except UserError as exc:
         print(f"railslosh: configuration error: {exc}", file=sys.stderr)
         return 1
+    from railslosh.memory import size
+    from railslosh.study.config_size import study_size
+
+    est = study_size(cfg)
     print(
         f"{args.file}: study '{cfg['study']}', {len(cfg['tracks'])} tracks, "
         f"{len(cfg['parameters'])} "
-        f"parameters, {n_runs(cfg)} runs and {n_chunks(cfg)} simulate jobs per track"
+        f"parameters, {n_runs(cfg)} runs and {n_chunks(cfg)} simulate jobs per track; "
+        f"largest job ~{size(est['memory'][0])} of memory ({est['memory'][1]}), "
+        f"{est['steps']:.3g} run-stations"
     )
     return 0
 
