@@ -771,3 +771,31 @@ def test_sizes_in_words():
         "1.0 PiB",
         "8.88e+284 PiB",
     ]
+
+
+def test_a_full_disk_in_a_job_is_one_log_line(tmp_path, monkeypatch, capsys):
+    """A job (gather, say) writes through write_netcdf: the full disk is the job's one error
+    line (job_log), exit status 1, no traceback, no temporary file."""
+    import shutil
+
+    import xarray as xr
+    from railslosh.io.logs import job_log
+    from railslosh.io.netcdf import write_netcdf
+
+    def full(self, path, **kw):
+        raise RuntimeError("NetCDF: HDF error")
+
+    usage = shutil.disk_usage(tmp_path)
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", full)
+    monkeypatch.setattr(shutil, "disk_usage", lambda p: usage._replace(free=0))
+    out = tmp_path / "results" / "runs.nc"
+    with pytest.raises(SystemExit) as exc, job_log(str(tmp_path / "gather.log"), "gather t"):
+        write_netcdf(xr.Dataset({"x": ("run", [1.0, 2.0])}), out)
+    assert exc.value.code == 1
+    log = (tmp_path / "gather.log").read_text()
+    assert "Traceback" not in log and len(log.strip().splitlines()) == 1
+    assert log.strip().endswith(
+        f"gather t: error: {out.parent}: cannot write runs.nc there (No space left on device: "
+        "0 B free, the data are 16 B; the netCDF library said: NetCDF: HDF error)"
+    )
+    assert list(out.parent.iterdir()) == []
