@@ -5,14 +5,18 @@ It raises :class:`StudyConfigError` (a :class:`railslosh.errors.UserError`) with
 that names the key and says what is allowed, e.g.
 ``fixed.fil_level: unknown parameter; did you mean fill_level? ...``.
 
-Two layers:
+First every number of the configuration is finite (:mod:`railslosh.study.config_values`:
+NaN and inf refused wherever they are, naming the key); then two layers:
 
 1. the JSON schema of the workflow (``workflow/schemas/config.schema.yaml``): known keys,
    types, enumerations and the defaults, reported as ``key.path: problem`` instead of the
    whole schema;
 2. what a schema cannot say: parameter names and their allowed ranges (from the library's
    registry), distribution supports inside those ranges, Sobol design sizes, station step and
-   segment length, track files and names that are safe as file names and wildcards.
+   segment length, track files and names that are safe as file names and wildcards, the
+   model keys the analyses need;
+
+and last the study's size against the machine (:mod:`railslosh.study.config_size`).
 
 The module is light on purpose (the DAG is parsed for every Snakemake run and, on a
 cluster, for every job): it imports no numpy, scipy or xarray itself; the parameter registry
