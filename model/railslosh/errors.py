@@ -21,3 +21,8 @@ class TrackError(UserError):
 
 class StudyError(UserError):
     """A study configuration or design that cannot be run or analysed."""
+
+
+class OutputError(UserError):
+    """An output file cannot be written: its folder is missing, read-only or full; the
+    message names the folder and the reason."""

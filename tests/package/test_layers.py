@@ -11,7 +11,7 @@ PKG = ROOT / "model" / "railslosh"
 
 #: low to high; a module may import its own layer and the layers below it
 LAYERS = [
-    {"errors", "constants"},
+    {"errors", "constants", "memory"},
     {"quantities", "io"},
     {"vehicle", "track"},
     {"dynamics"},

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 import xarray as xr
 from railslosh.errors import StudyError
-from railslosh.study.analysis.along_rail import hot_spot_table
 from railslosh.study.analysis.curves import curve_table, hot_spots_by_curve, track_elements
+from railslosh.study.analysis.rail_field import hot_spot_table
 from railslosh.track.geometry import CURVE_THRESHOLD
 
 DS = 1.0

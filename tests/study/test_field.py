@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 import xarray as xr
 from railslosh.errors import StudyError
-from railslosh.study.analysis.along_rail import along_rail
 from railslosh.study.analysis.geojson import RAIL_OFFSET, segments_geojson
 from railslosh.study.analysis.hotspots import (
     hot_spot_stats,
@@ -17,6 +16,7 @@ from railslosh.study.analysis.hotspots import (
     static_damage,
     top_hot_spots,
 )
+from railslosh.study.analysis.rail_field import along_rail
 from railslosh.study.analysis.segment_indices import MIN_LOG_SD, ci_selection, field_indices
 from railslosh.study.methods import estimators as est
 from railslosh.study.report.maps import plot_along_track, plot_dominant_map, plot_map

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from railslosh.study.analysis.along_rail import along_rail, geojson
+from railslosh.study.analysis.rail_field import along_rail, geojson
 from railslosh.study.design import problem, run_chunk, sample_dataset
 from railslosh.track.readers import load_track
 from railslosh.track.store import read_track_netcdf, write_track_netcdf

@@ -16,7 +16,7 @@ from _helpers import (
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.logs import job_log
 from railslosh.io.netcdf import write_netcdf
-from railslosh.study.analysis.along_rail import along_rail, segments_csv
+from railslosh.study.analysis.rail_field import along_rail, segments_csv
 from railslosh.track.store import read_track_netcdf
 
 

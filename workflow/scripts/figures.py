@@ -44,7 +44,7 @@ def _field_figures(field, out):
         for path in (out.map_damage, out.map_dominant, out.along_track):
             plot_message(f"no indices along the rail: {why}", path)
         return
-    from railslosh.study.analysis.along_rail import xy_of
+    from railslosh.study.analysis.rail_field import xy_of
     from railslosh.study.report.maps import plot_along_track, plot_dominant_map, plot_map
 
     xy, crs = xy_of(field), field.attrs.get("crs", "local")

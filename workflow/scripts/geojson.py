@@ -10,7 +10,7 @@ import json
 from _helpers import Unreadable, job_name, mock_snakemake, read_netcdf, unreadable_error
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.logs import job_log
-from railslosh.study.analysis.along_rail import geojson
+from railslosh.study.analysis.rail_field import geojson
 
 
 def main(snakemake):

@@ -10,8 +10,12 @@ from __future__ import annotations
 
 import argparse
 import sys
+import warnings
 
+from railslosh.cli.args import finite_float
 from railslosh.errors import ParameterError, UserError
+
+_PYTHON_SHOWWARNING = warnings.showwarning
 
 
 def _params(assignments: list[str] | None) -> dict[str, float]:
@@ -134,9 +138,16 @@ def _irregular_track(args):
                 "erri:low, erri:high) or a measured CSV file"
             )
         key = "class" if name == "fra" else "level"
+        if name == "fra":
+            try:
+                level = float(level)
+            except ValueError:
+                raise UserError(
+                    f"--irregularity {text!r}: the FRA class is a number 1-6 (fra:4)"
+                ) from None
         source = {
             "spectrum": name,
-            key: float(level) if name == "fra" else level,
+            key: level,
             "seed": args.irregularity_seed,
         }
         if args.irregularity_band:
@@ -254,7 +265,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--speed-kmh",
         "--speed",
         dest="speed_kmh",
-        type=float,
+        type=finite_float,
         required=True,
         metavar="KMH",
         help="running speed in km/h",
@@ -263,7 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--hold", choices=["foh", "zoh"], default="foh", help="input hold of the discretisation"
     )
-    p.add_argument("--ds", type=float, default=None, help="station step in m (default 0.5)")
+    p.add_argument("--ds", type=finite_float, default=None, help="station step in m (default 0.5)")
     p.add_argument(
         "--irregularity",
         default=None,
@@ -280,7 +291,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--irregularity-band",
-        type=float,
+        type=finite_float,
         nargs=2,
         default=None,
         metavar=("MIN", "MAX"),
@@ -288,14 +299,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--damage-exponent",
-        type=float,
+        type=finite_float,
         default=None,
         metavar="N",
         help="add damage profile and measures with power law N (1-10)",
     )
     p.add_argument("--layout", choices=["paper", "tank-car"], default="paper")
     p.add_argument("--cars", type=int, default=1)
-    p.add_argument("--segment-length", type=float, default=10.0, help="damage segment length in m")
+    p.add_argument(
+        "--segment-length", type=finite_float, default=10.0, help="damage segment length in m"
+    )
     p.add_argument("--summary", action="store_true", help="print the damage measures as a table")
     p.add_argument("--out", help="output NetCDF file")
     _add_vehicle_options(p)
@@ -304,9 +317,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "free-response", help="free response to an initial slosh rate (paper Fig. 3)"
     )
-    p.add_argument("--initial-slosh-rate", type=float, default=0.1, help="phi'(0) in rad/s")
-    p.add_argument("--duration", type=float, default=200.0, help="s")
-    p.add_argument("--dt", type=float, default=1e-3, help="s")
+    p.add_argument("--initial-slosh-rate", type=finite_float, default=0.1, help="phi'(0) in rad/s")
+    p.add_argument("--duration", type=finite_float, default=200.0, help="s")
+    p.add_argument("--dt", type=finite_float, default=1e-3, help="s")
     p.add_argument("--cargo", choices=["sloshing", "frozen", "damped"], default="sloshing")
     p.add_argument("--out", required=True, help="output NetCDF file")
     _add_vehicle_options(p)
@@ -327,11 +340,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    """A track's plausibility warning as one line; any other warning as Python shows it."""
+    from railslosh.track.plausibility import TrackWarning
+
+    if issubclass(category, TrackWarning):
+        print(f"warning: {message}", file=sys.stderr)
+    else:
+        _PYTHON_SHOWWARNING(message, category, filename, lineno, file, line)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        from railslosh.track.plausibility import TrackWarning
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("always", TrackWarning)  # the tool's own, even with -W ignore
+            warnings.showwarning = _show_warning
+            return int(args.func(args) or 0)
     except UserError as exc:
         print(f"railslosh: error: {exc}", file=sys.stderr)
         return 2
@@ -340,6 +368,10 @@ def main(argv: list[str] | None = None) -> int:
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    except OSError as exc:  # a file or folder the io helpers did not name (reading, say)
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"railslosh: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -57,7 +57,7 @@ def _origin(text: str) -> dict:
 def cmd_map(args) -> int:
     import xarray as xr
 
-    from railslosh.study.analysis.along_rail import geojson, refusal, xy_of
+    from railslosh.study.analysis.rail_field import geojson, refusal, xy_of
 
     folder = Path(args.track_dir)
     path = folder / "field.nc"

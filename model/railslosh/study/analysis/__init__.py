@@ -2,8 +2,8 @@
 study's method), the indices and hot spots along the rail (:func:`along_rail`), and the
 decision of a level of convergence-controlled sampling (:func:`level_decision`)."""
 
-from railslosh.study.analysis.along_rail import FIELD_DEFAULTS, along_rail, geojson, xy_of
 from railslosh.study.analysis.indices import ANALYSIS_DEFAULTS, analyse, indices_table
+from railslosh.study.analysis.rail_field import FIELD_DEFAULTS, along_rail, geojson, xy_of
 from railslosh.study.analysis.stopping import level_decision, stopping_lines
 
 __all__ = [

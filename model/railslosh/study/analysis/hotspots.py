@@ -177,7 +177,7 @@ def hot_spot_stats(
     the units of damage_profile (N^n); None derives it per run with :func:`static_damage`.
     ``threshold``: relative damage for ``p_exceed`` (e.g. 2.0: twice the static damage).
     ``relative``: damage_profile / static (run, rail, segment) if already at hand (as in
-    :func:`railslosh.study.analysis.along_rail.along_rail`); ``static`` is then not used."""
+    :func:`railslosh.study.analysis.rail_field.along_rail`); ``static`` is then not used."""
     D, rel = _profiles(runs, static, relative)
     n_run, n_rail, n_seg = D.shape
     q = np.asarray(quantiles, dtype=float)

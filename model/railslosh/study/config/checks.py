@@ -5,14 +5,18 @@ It raises :class:`StudyConfigError` (a :class:`railslosh.errors.UserError`) with
 that names the key and says what is allowed, e.g.
 ``fixed.fil_level: unknown parameter; did you mean fill_level? ...``.
 
-Two layers:
+First every number of the configuration is finite (:mod:`railslosh.study.config.values`:
+NaN and inf refused wherever they are, naming the key); then two layers:
 
 1. the JSON schema of the workflow (``workflow/schemas/config.schema.yaml``): known keys,
    types, enumerations and the defaults, reported as ``key.path: problem`` instead of the
    whole schema;
 2. what a schema cannot say: parameter names and their allowed ranges (from the library's
    registry), distribution supports inside those ranges, Sobol design sizes, station step and
-   segment length, track files and names that are safe as file names and wildcards.
+   segment length, track files and names that are safe as file names and wildcards, the
+   model keys the analyses need;
+
+and last the study's size against the machine (:mod:`railslosh.study.config.size`).
 
 The module is light on purpose (the DAG is parsed for every Snakemake run and, on a
 cluster, for every job): it imports no numpy, scipy or xarray itself; the parameter registry
@@ -29,6 +33,7 @@ from pathlib import Path
 from railslosh.errors import UserError
 from railslosh.study.config.irregularity import check_irregularity
 from railslosh.study.config.sampling import check_sampling, runs_per_base
+from railslosh.study.config.size import check_size
 from railslosh.study.config.tracks import (  # noqa: F401  (re-exported)
     RESERVED_TRACK_NAMES,
     TRACK_NAME,
@@ -39,6 +44,8 @@ from railslosh.study.config.tracks import (  # noqa: F401  (re-exported)
     track_irregularities,
     track_names,
 )
+from railslosh.study.config.values import check_finite, check_folders, check_model
+from railslosh.study.config.values import key_path as _path
 
 __all__ = [
     "MAX_DS",
@@ -122,8 +129,18 @@ def load_yaml(path) -> dict:
         text = Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
         raise StudyConfigError(f"{path}: no such configuration file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StudyConfigError(f"{path}: cannot read the configuration file ({exc})") from None
+    except UnicodeDecodeError as exc:
+        raw = Path(path).read_bytes()[: exc.start]
+        line = raw.count(b"\n") + 1
+        col = exc.start - (raw.rfind(b"\n") + 1) + 1
+        raise StudyConfigError(
+            f"{path}:{line}:{col}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x}; a "
+            "Latin-1 or Windows-1252 file?): save the configuration as UTF-8"
+        ) from None
+    except OSError as exc:
+        raise StudyConfigError(
+            f"{path}: cannot read the configuration file ({exc.strerror or exc})"
+        ) from None
     try:
         data = yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass
     except yaml.MarkedYAMLError as exc:
@@ -147,13 +164,6 @@ def load_yaml(path) -> dict:
 
 
 # --- schema -------------------------------------------------------------------------------
-
-
-def _path(parts) -> str:
-    out = ""
-    for p in parts:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out
 
 
 _TYPE_NAMES = {
@@ -384,7 +394,9 @@ def validate_study(config: Mapping, schema=None) -> dict:
 
     ``schema`` is the workflow's JSON schema (a mapping or a path); without it ``config``
     must already carry every default (e.g. a resolved configuration)."""
+    check_finite(config, _fail)
     cfg = check_schema(config, schema) if schema is not None else copy.deepcopy(dict(config))
+    check_folders(cfg, _fail)
     if cfg["study"] in RESERVED_STUDY_NAMES:
         _fail(
             f"study: '{cfg['study']}' is the name of the paper reproduction's report; "
@@ -409,6 +421,8 @@ def validate_study(config: Mapping, schema=None) -> dict:
     check_sampling(cfg["sampling"], _fail)
     check_tracks(cfg, _fail)
     _check_geometry(cfg)
+    check_model(cfg, _fail)
+    check_size(cfg, _fail)
     _check_outputs(cfg)
     if cfg["paper"]["enabled"]:
         track = Path(cfg["paper"]["track"])
@@ -449,10 +463,16 @@ def main(argv=None) -> int:
     except UserError as exc:
         print(f"railslosh: configuration error: {exc}", file=sys.stderr)
         return 1
+    from railslosh.memory import size
+    from railslosh.study.config.size import study_size
+
+    est = study_size(cfg)
     print(
         f"{args.file}: study '{cfg['study']}', {len(cfg['tracks'])} tracks, "
         f"{len(cfg['parameters'])} "
-        f"parameters, {n_runs(cfg)} runs and {n_chunks(cfg)} simulate jobs per track"
+        f"parameters, {n_runs(cfg)} runs and {n_chunks(cfg)} simulate jobs per track; "
+        f"largest job ~{size(est['memory'][0])} of memory ({est['memory'][1]}), "
+        f"{est['steps']:.3g} run-stations"
     )
     return 0
 
