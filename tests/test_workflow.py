@@ -479,3 +479,59 @@ def test_svg_copies_only_with_figures_svg(tmp_path):
         out = proc.stdout + proc.stderr
         assert "paper-path-indices.png" in out
         assert ("paper-path-indices.svg" in out) is svg
+
+
+def _answer_section(report: str) -> str:
+    start = report.index("## The answer")
+    return report[start : report.index("\n## ", start + 5)]
+
+
+def test_report_leads_with_the_sizes_computed_here_from_runs_nc(tiny_study):
+    """The report's first section gives, per track, the extra damage over frozen cargo
+    (median and 5-95 % of the valid runs, on the rail with the larger median), the peak
+    segment damage over static (median, 95 %) and the share of runs over the unloading
+    limit: recomputed here with numpy from runs.nc alone and found in that section."""
+    import re
+
+    answer = _answer_section((tiny_study / "reports" / "tiny.md").read_text())
+    assert answer.index("## The answer") < answer.index("| track |")
+    number = r"([+-]?[0-9.]+(?:e[+-]?[0-9]+)?)"
+    for track in ("paper-path", "main-line"):
+        with xr.open_dataset(tiny_study / RES / track / "runs.nc") as runs:
+            runs = runs.load()
+        ok = runs["valid"].values.astype(bool)
+        row = next(line for line in answer.splitlines() if line.startswith(f"| `{track}` |"))
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        # extra damage vs frozen: the rail with the larger median
+        eff = runs["sloshing_effect_frozen"].values[ok]  # (run, rail), percent
+        rails = [str(r) for r in runs["rail"].values]
+        j = int(np.argmax(np.median(eff, axis=0)))
+        lo, med, hi = np.percentile(eff[:, j], [5, 50, 95])
+        m = re.fullmatch(rf"{number} % \({number} to {number} %\), (right|left) rail", cells[1])
+        assert m, cells[1]
+        assert m.group(4) == rails[j]
+        for got, want in zip(map(float, m.groups()[:3]), (med, lo, hi), strict=True):
+            # printed to 0.1 above 1 %, to 0.01 above 0.01 %, to 2 digits below
+            a = abs(want)
+            tol = 0.0501 if a >= 0.95 else 0.00501 if a >= 0.0095 else 0.051 * a
+            assert abs(got - want) <= tol, (got, want)
+        # peak segment damage over static: static = damage_total / (damage_index n_seg)
+        d = runs["damage_profile"].transpose("run", "rail", "segment").values.astype(float)
+        static = runs["damage_total"].values / (runs["damage_index"].values * d.shape[2])
+        peak = (d.max(axis=2) / static)[ok]
+        k = int(np.argmax(np.median(peak, axis=0)))
+        m = re.fullmatch(rf"median {number} ×, 95 % {number} × \((right|left) rail\)", cells[3])
+        assert m, cells[3]
+        assert m.group(3) == rails[k]
+        np.testing.assert_allclose(
+            [float(m.group(1)), float(m.group(2))],
+            [np.median(peak[:, k]), np.percentile(peak[:, k], 95)],
+            atol=0.006,
+        )
+        # the share of runs over the unloading limit (either rail)
+        unsafe = (runs["unsafe"].fillna(0).values > 0).any(axis=1)
+        share = cells[4]
+        if not unsafe.any():
+            assert share == "none"
+        else:
+            assert f"{unsafe.sum()} of {unsafe.size} runs" in share

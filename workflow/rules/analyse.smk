@@ -104,6 +104,7 @@ rule report:
         runs=expand(f"{RESULTS}/{{track}}/runs.nc", track=TRACKS),
         indices=expand(f"{RESULTS}/{{track}}/indices.nc", track=TRACKS),
         field=expand(f"{RESULTS}/{{track}}/field.nc", track=TRACKS),
+        track_files=expand(f"{RESULTS}/{{track}}/track.nc", track=TRACKS),
         figures=expand(
             f"{REPORTS}/{NAME}/{{track}}-{{fig}}.png",
             track=TRACKS,

@@ -56,6 +56,7 @@ def main(snakemake):
             runs_paths=list(inp.runs),
             indices_paths=list(inp.indices),
             field_paths=list(inp.field),
+            track_paths=list(inp.track_files),
             figure_dir=Path(inp.figures[0]).parent,
             scenarios=pairs,
             scenario_labels=labels,

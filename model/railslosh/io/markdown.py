@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from importlib.resources import files
+
 import numpy as np
 
 
@@ -41,3 +43,11 @@ def md_table(header: list[str], body: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in r) + " |" for r in body]
     return "\n".join(lines)
+
+
+def template(package: str, name: str, /, **values) -> str:
+    """``templates/<name>`` of ``package`` (package data) filled with
+    ``str.format(**values)``.  The final newline of the file is dropped: a template is a
+    block of lines that the report joins with its neighbours."""
+    text = files(package).joinpath("templates", name).read_text(encoding="utf-8")
+    return text.removesuffix("\n").format(**values)

@@ -23,7 +23,7 @@ def _holds(values, op, thr):
     return values > thr if op == ">" else values < thr
 
 
-def failure_region(runs: xr.Dataset, names, bad: np.ndarray) -> str:
+def failure_region(runs: xr.Dataset, names, bad: np.ndarray, what: str = "failed") -> str:
     """'speed_kmh > 96.3 with fill_level > 0.61 in 83 % of the failed runs (4 % of the
     others)': the two one-sided conditions on sampled parameters that best set the failed
     runs apart."""
@@ -42,7 +42,7 @@ def failure_region(runs: xr.Dataset, names, bad: np.ndarray) -> str:
     text = " with ".join(f"{name} {op} {thr:.4g}" for _, name, op, thr, _ in chosen)
     share_bad = 100.0 * np.mean(inside[bad])
     share_good = 100.0 * np.mean(inside[~bad]) if (~bad).any() else 0.0
-    return f"{text} in {share_bad:.0f} % of the failed runs ({share_good:.0f} % of the others)"
+    return f"{text} in {share_bad:.0f} % of the {what} runs ({share_good:.0f} % of the others)"
 
 
 def summary(runs: xr.Dataset) -> dict:

@@ -1,8 +1,10 @@
-"""The study report (Markdown): configuration, design, index tables, figures, reading guide."""
+"""The study report (Markdown, from templates/): the answer in sizes first, each track's
+input, hot spots and validity, the indices as an appendix, the configuration."""
 
 from __future__ import annotations
 
 import datetime as _dt
+import math
 import os
 from pathlib import Path
 
@@ -11,6 +13,7 @@ import xarray as xr
 import yaml
 
 from railslosh.io.atomic import atomic_write_text
+from railslosh.io.markdown import md_table, template
 from railslosh.io.netcdf import git_revision, package_version
 from railslosh.study.methods import METHODS
 
@@ -32,47 +35,33 @@ def index_table(ind: xr.Dataset) -> str:
     """The indices of every analysed output; a constant output has none (no row)."""
     params = [str(p) for p in ind["parameter"].values]
     ind = ind.sel(output=[o for o in ind["output"].values if str(o) not in _constant(ind)])
-    lines = []
-    if "S1" in ind:
-        lines.append(
-            "| output | "
-            + " | ".join(f"S1 {p}" for p in params)
-            + " | "
-            + " | ".join(f"ST {p}" for p in params)
-            + " |"
+    keys = [("S1", "S1_conf"), ("ST", "ST_conf")] if "S1" in ind else [("mu_star", "mu_star_conf")]
+    names = {"S1": "S1", "ST": "ST", "mu_star": "mu*"}
+    head = ["output"] + [f"{names[k]} {p}" for k, _ in keys for p in params]
+    body = []
+    for out in ind["output"].values:
+        s = ind.sel(output=out)
+        body.append(
+            [str(out)]
+            + [
+                _fmt(float(s[k].sel(parameter=p)), float(s[c].sel(parameter=p)))
+                for k, c in keys
+                for p in params
+            ]
         )
-        lines.append("|---" * (1 + 2 * len(params)) + "|")
-        for out in ind["output"].values:
-            s = ind.sel(output=out)
-            cells = [
-                _fmt(float(s["S1"].sel(parameter=p)), float(s["S1_conf"].sel(parameter=p)))
-                for p in params
-            ]
-            cells += [
-                _fmt(float(s["ST"].sel(parameter=p)), float(s["ST_conf"].sel(parameter=p)))
-                for p in params
-            ]
-            lines.append(f"| {out} | " + " | ".join(cells) + " |")
-    else:
-        lines.append("| output | " + " | ".join(f"mu* {p}" for p in params) + " |")
-        lines.append("|---" * (1 + len(params)) + "|")
-        for out in ind["output"].values:
-            s = ind.sel(output=out)
-            lines.append(
-                f"| {out} | "
-                + " | ".join(
-                    _fmt(
-                        float(s["mu_star"].sel(parameter=p)),
-                        float(s["mu_star_conf"].sel(parameter=p)),
-                    )
-                    for p in params
-                )
-                + " |"
-            )
-    return "\n".join(lines)
+    return md_table(head, body)
 
 
-def findings(ind: xr.Dataset, threshold_ci: float = 0.05) -> list[str]:
+def n_for_ci(n: int, width: float, target: float) -> int:
+    """The base samples that bring a CI half-width ``width`` at ``n`` down to ``target``
+    (the width falls as 1/sqrt(n)), as the next power of two."""
+    need = n * (width / target) ** 2
+    return 1 << max(1, math.ceil(math.log2(max(need, 2))))
+
+
+def findings(ind: xr.Dataset, threshold_ci: float = 0.05, n: int | None = None) -> list[str]:
+    """One line per output: its two most influential parameters, additivity, and where a CI
+    is wider than ``threshold_ci`` what N would narrow it (from the base samples ``n``)."""
     out = []
     if "ST" not in ind:
         return out
@@ -82,21 +71,25 @@ def findings(ind: xr.Dataset, threshold_ci: float = 0.05) -> list[str]:
             continue
         s = ind.sel(output=o)
         st = s["ST"].values
+        if not np.isfinite(st).any():
+            continue
         order = np.argsort(st)[::-1]
         params = [str(p) for p in ind["parameter"].values]
         top = ", ".join(f"{params[i]} (ST {st[i]:.2f})" for i in order[:2])
         s1sum = float(np.nansum(s["S1"].values))
-        wide = [
-            params[i]
-            for i in range(len(params))
-            if st[i] > 0.05 and s["ST_conf"].values[i] > threshold_ci
-        ]
-        if not np.isfinite(st).any():
-            continue
+        conf = s["ST_conf"].values
+        wide = [i for i in range(len(params)) if st[i] > 0.05 and conf[i] > threshold_ci]
         line = f"- **{o}**: most influential {top}; sum of S1 = {s1sum:.2f}"
         line += " (mostly additive)" if s1sum > 0.85 else " (interactions matter: ST exceeds S1)"
         if wide:
-            line += f"; CI wider than {threshold_ci} for {', '.join(wide)}: increase sampling.n"
+            worst = max(float(conf[i]) for i in wide)
+            line += f"; CI wider than ±{threshold_ci} for {', '.join(params[i] for i in wide)}"
+            if n:
+                line += (
+                    f" (±{worst:.2f} at N = {n}: about N = {n_for_ci(n, worst, threshold_ci)} "
+                    f"would reach ±{threshold_ci}, or let `sampling.until_ci: {threshold_ci}` "
+                    "double N until it does)"
+                )
         out.append(line + ".")
     return out
 
@@ -111,23 +104,21 @@ def pawn_table(ind: xr.Dataset) -> str:
     if not skewed:
         return ""
     params = [str(p) for p in ind["parameter"].values]
-    lines = [
-        f"Outputs with |skewness| above {ind.attrs.get('skewness_threshold', 1.0):g}: a variance "
-        "driven by a tail can mislead the Sobol indices, so the moment-independent PAWN index "
-        "(median Kolmogorov-Smirnov distance, SALib, same runs) stands beside ST:",
-        "",
-        "| output | skewness | " + " | ".join(f"PAWN / ST {p}" for p in params) + " |",
-        "|---" * (2 + len(params)) + "|",
-    ]
-    for o in skewed:
-        s = ind.sel(output=o)
-        cells = [
-            f"{float(s['pawn_median'].sel(parameter=p)):.3f} / "
-            f"{float(s['ST'].sel(parameter=p)):.3f}"
+    body = [
+        [str(o), f"{float(ind['skewness'].sel(output=o)):.2f}"]
+        + [
+            f"{float(ind['pawn_median'].sel(output=o, parameter=p)):.3f} / "
+            f"{float(ind['ST'].sel(output=o, parameter=p)):.3f}"
             for p in params
         ]
-        lines.append(f"| {o} | {float(s['skewness']):.2f} | " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+        for o in skewed
+    ]
+    return (
+        f"Outputs with |skewness| above {ind.attrs.get('skewness_threshold', 1.0):g}: a variance "
+        "driven by a tail can mislead the Sobol indices, so the moment-independent PAWN index "
+        "(median Kolmogorov-Smirnov distance, SALib, same runs) stands beside ST:\n\n"
+        + md_table(["output", "skewness"] + [f"PAWN / ST {p}" for p in params], body)
+    )
 
 
 def refusals(ind: xr.Dataset) -> list[str]:
@@ -144,75 +135,71 @@ def refusals(ind: xr.Dataset) -> list[str]:
     ]
 
 
-def validity_text(runs: xr.Dataset, name: str, rel: str) -> list[str]:
+def validity_text(runs: xr.Dataset) -> str:
+    """What share of the runs failed, lost a wheel's contact or exceeded the unloading limit
+    (only what happened is listed)."""
     from railslosh.study.design.validity import summary
 
     s = summary(runs)
     n = max(s["runs"], 1)
-    parts = [
-        f"{s['failed']} failed (unstable or out of range)",
-        f"{s['invalid'] - s['failed']} with wheel lift-off",
-    ]
-    for q, what in (("lift_off", "lift-off"), ("unsafe", "unloading above the limit")):
+    limit = runs.attrs.get("unloading_limit", 0.6)
+    parts = []
+    if s["failed"]:
+        parts.append(f"{s['failed']} failed (unstable or out of range)")
+    if s["invalid"] - s["failed"]:
+        parts.append(f"{s['invalid'] - s['failed']} lost a wheel's contact (lift-off)")
+    for q, what in (("unsafe", f"wheel unloading above dQ/Q0 = {limit:g}"),):
         for rail in ("right", "left"):
             k = f"{q}_{rail}"
-            if k in s:
-                parts.append(f"{what} on the {rail} rail {100 * s[k] / n:.2f} %")
-    limit = runs.attrs.get("unloading_limit", 0.6)
-    return [
-        "### Validity",
-        "",
-        f"Of {s['runs']} runs: " + "; ".join(parts) + f" (unloading limit dQ/Q0 = {limit:g}). "
-        "Runs with lift-off keep their forces and safety measures; their damage measures are "
-        "withheld (docs/model.md, 'Validity'). Zero unsafe runs is a valid result.",
-        "",
-        f"![Validity]({rel}/{name}-validity.png)",
-        "",
-    ]
+            if s.get(k):
+                parts.append(f"{what} on the {rail} rail in {100 * s[k] / n:.2f} %")
+    if not parts:
+        return (
+            f"All {s['runs']} runs computed, no wheel lifted off, none exceeded the "
+            f"wheel-unloading limit dQ/Q0 = {limit:g}."
+        )
+    return (
+        f"Of {s['runs']} runs: " + "; ".join(parts) + ". Runs with lift-off keep their forces "
+        "and safety measures; their damage measures are withheld (docs/model.md, 'Validity')."
+    )
 
 
-def along_the_rail(field: xr.Dataset | None, name: str, rel: str) -> list[str]:
-    """The track's maps, indices along the rail and top hot spots."""
-    from railslosh.study.analysis.rail_field import hot_spot_table, refusal
+def aggregate_text(field: xr.Dataset | None) -> str:
+    """The aggregated total indices of the whole right rail's profile (docs/field.md)."""
+    from railslosh.study.analysis.rail_field import refusal
 
     if field is None:
-        return []
-    md = ["### Along the rail", ""]
+        return ""
     why = refusal(field)
     if why:
-        return md + [f"No indices along the rail: {why}", ""]
+        return f"No indices along the rail: {why}"
     agg = field["ST_agg"].sel(rail="right")
     params = [str(p) for p in field["parameter"].values]
     top = sorted(zip(agg.values, params, strict=True), reverse=True)[:3]
-    md += [
-        "Indices of the ln relative segment damage (damage over the static wheel load's on the "
-        "same segment) for every segment; the aggregated total indices over the whole right "
-        "rail (variance-weighted, docs/field.md): "
+    masked = int(field["indices_masked"].sum()) if "indices_masked" in field else 0
+    return (
+        "Along the rail: the aggregated total indices of the ln relative segment damage over "
+        "the whole right rail (variance-weighted, docs/field.md): "
         + ", ".join(f"{p} {v:.2f}" for v, p in top)
-        + ". The hot spots by curve (or straight), both rails: P(hot spot) is the "
-        "probability that the rail's most damaged segment lies in the element, the relative "
-        "damage (over static) is that of the element's worst segment, p50 and p95 over runs:",
-        "",
-        hot_spot_table(field, k=10),
-        "",
-        f"![Map: 95 % relative damage]({rel}/{name}-map-damage.png)",
-        "",
-        f"![Map: dominant parameter]({rel}/{name}-map-dominant.png)",
-        "",
-        f"![Along the rail]({rel}/{name}-along-track.png)",
-        "",
-        (
+        + f". {masked} of {2 * field.sizes['segment']} rail segments vary too little for "
+        "indices of their own (masked; docs/field.md, 'Where indices mean something')."
+    )
+
+
+def geojson_text(field: xr.Dataset | None, name: str) -> str:
+    if field is None:
+        return ""
+    if field.attrs.get("crs", "local") != "local":
+        return (
             "GeoJSON of the segments (RFC 7946, WGS84 lon/lat, both rails; GIS software "
             "opens it as is): `segments.geojson` beside `runs.nc`."
-            if field.attrs.get("crs", "local") != "local"
-            else "The track is in local metres (integrated from its curvature), so it has no "
-            "GeoJSON: `segments.csv` beside `runs.nc` holds the segments with their local "
-            f"x/y; `railslosh map <results>/{name} --origin LON,LAT,BEARING --out "
-            "map.geojson` places it on the Earth."
-        ),
-        "",
-    ]
-    return md
+        )
+    return (
+        "The track is in local metres (integrated from its curvature), so it has no GeoJSON: "
+        "`segments.csv` beside `runs.nc` holds the segments with their local x/y; "
+        f"`railslosh map <results>/{name} --origin LON,LAT,BEARING --out map.geojson` places "
+        "it on the Earth."
+    )
 
 
 def scenarios_section(pair_list, indices_paths, labels, figure, report_path) -> list[str]:
@@ -252,6 +239,53 @@ def scenarios_section(pair_list, indices_paths, labels, figure, report_path) -> 
     ]
 
 
+def _by_track(paths, name):
+    return next((p for p in paths if Path(p).parent.name == name), None)
+
+
+def _load(path, drop=()):
+    if path is None:
+        return None
+    with xr.open_dataset(path) as ds:
+        return ds.drop_vars(list(drop), errors="ignore").load()
+
+
+def track_section(name, file, runs, field, track, headline, *, labels, config, rel) -> str:
+    """One track's section: its input, headline, hot spots by curve, maps and validity."""
+    from railslosh.study.analysis.rail_field import hot_spot_table, refusal
+    from railslosh.study.report.headline import track_lines
+    from railslosh.study.report.inputs import input_text
+
+    why = refusal(field) if field is not None else "no field"
+    return template(
+        __package__,
+        "track.md",
+        name=name,
+        input=input_text(
+            file, track, labels.get(name), config.get("parameters", {}), config.get("fixed", {})
+        ),
+        headline="\n".join(track_lines(runs, headline)),
+        hot_spots=hot_spot_table(field, k=10) if not why else f"No hot spots: {why}.",
+        geojson=geojson_text(field, name),
+        validity=validity_text(runs),
+        rel=rel,
+    )
+
+
+def appendix_section(name, ind, field, *, n_base, rel) -> str:
+    """One track's indices: the table, the findings, PAWN and the along-rail aggregate."""
+    return template(
+        __package__,
+        "appendix_track.md",
+        name=name,
+        index_table=index_table(ind),
+        findings="\n".join([*findings(ind, n=n_base), *refusals(ind)]),
+        pawn=pawn_table(ind),
+        aggregate=aggregate_text(field),
+        rel=rel,
+    )
+
+
 def write_report(
     path,
     *,
@@ -261,100 +295,87 @@ def write_report(
     indices_paths,
     figure_dir,
     field_paths=(),
+    track_paths=(),
     scenarios=(),
     scenario_labels=None,
     scenario_figure=None,
     sections=(),
 ) -> None:
-    """``sections``: Markdown lines put before the tracks' sections (e.g. where the doubling
-    of sampling.until_ci stopped, :func:`railslosh.study.analysis.stopping.stopping_lines`)."""
+    """The study report (templates/report.md, track.md, appendix*.md): the answer first (the
+    sizes per track, :mod:`railslosh.study.report.headline`), then each track's input, hot
+    spots and validity, the smooth-beside-irregular comparison, the sensitivity indices as
+    an appendix and the configuration.  ``sections``: Markdown lines put before the
+    appendix (e.g. where the doubling of sampling.until_ci stopped,
+    :func:`railslosh.study.analysis.stopping.stopping_lines`)."""
+    from railslosh.study.design.samples import problem_of
+    from railslosh.study.report.headline import summary_table, track_headline
+
     path = Path(path)
     rel = os.path.relpath(figure_dir, path.parent)
-    now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
-    md = [
-        f"# Sensitivity study `{config['study']}`",
-        "",
-        f"Generated {now} by railslosh {package_version()} (git {git_revision()}) "
-        "from the configuration below. Do not edit: rerun `snakemake` to regenerate.",
-        "",
-    ]
+    labels = scenario_labels or {}
     method = METHODS[config["sampling"]["method"]]
-    md += [
-        "## What was computed",
-        "",
-        "For every track, a SALib design of the sampled parameters was run through the 2-DOF "
-        "tank-car model (docs/model.md); the wheel forces were judged by the power law of "
-        f"docs/damage.md; the indices below are {method.TITLE} of "
-        "each output with bootstrap confidence intervals "
-        f"({config['analysis']['conf_level']:.0%}). "
-        + (
-            "S1 is the share of the output's variance explained by a parameter alone, ST "
-            "includes all its interactions."
-            if method.NAME == "sobol"
-            else "mu_star is the mean absolute elementary effect of a parameter, sigma the "
-            "spread of its effects (interactions and non-linearity)."
+    heads, blocks, appendix = {}, [], []
+    first = None
+    for name in tracks:
+        runs = _load(_by_track(runs_paths, name))
+        ind = _load(_by_track(indices_paths, name))
+        field = _load(_by_track(field_paths, name))
+        track = _load(_by_track(track_paths, name))
+        first = first or runs
+        try:
+            names = problem_of(ind)["names"] if "problem" in ind.attrs else None
+        except (KeyError, ValueError):
+            names = None
+        names = names or [str(p) for p in ind["parameter"].values]
+        heads[name] = track_headline(runs, field, names)
+        blocks.append(
+            track_section(
+                name, tracks[name], runs, field, track, heads[name],
+                labels=labels, config=config, rel=rel,
+            )
+        )  # fmt: skip
+        n_base = int(config["sampling"]["n"])
+        appendix.append(appendix_section(name, ind, field, n_base=n_base, rel=rel))
+    n = len(tracks)
+    md = [
+        template(
+            __package__,
+            "report.md",
+            study=config["study"],
+            generated=_dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M UTC"),
+            version=package_version(),
+            revision=git_revision(),
+            tracks_phrase="One track" if n == 1 else f"{n} tracks",
+            n_runs=first.sizes["run"] if first is not None else 0,
+            method=method.NAME.capitalize(),
+            n_parameters=len(config.get("parameters", {})),
+            n_base=config["sampling"]["n"],
+            summary="\n".join(summary_table(heads)),
+            segment_length=float(first.attrs.get("segment_length", 10.0)) if first else 10.0,
+            unloading_limit=float(first.attrs.get("unloading_limit", 0.6)) if first else 0.6,
         ),
         "",
+        *[b + "\n" for b in blocks],
     ]
-    md += [
-        "**Which to trust for the hot-spot ratio.** The max/min damage ratio is strongly "
-        "right-skewed (it is (F_max/F_min)^n, so a few fast, high-exponent runs dominate its "
-        "variance). Variance-based indices of a skewed output describe its tail. The indices of "
-        "`log_hot_spot_ratio_*` describe the typical multiplicative influence and are the ones "
-        "to read first; the raw ratio's indices tell which parameters drive the extreme cases.",
-        "",
-        *sections,
-    ]
-    md += scenarios_section(
-        list(scenarios), indices_paths, scenario_labels or {}, scenario_figure, path
+    md += scenarios_section(list(scenarios), indices_paths, labels, scenario_figure, path)
+    md += list(sections)
+    reading = (
+        "S1 is the share of the output's variance explained by a parameter alone, ST "
+        "includes all its interactions."
+        if method.NAME == "sobol"
+        else "mu_star is the mean absolute elementary effect of a parameter, sigma the "
+        "spread of its effects (interactions and non-linearity)."
     )
-    for name in tracks:
-        rp = next(p for p in runs_paths if Path(p).parent.name == name)
-        sp = next(p for p in indices_paths if Path(p).parent.name == name)
-        with xr.open_dataset(rp) as runs, xr.open_dataset(sp) as ind:
-            runs = runs.drop_vars(["damage_profile"], errors="ignore").load()
-            ind.load()
-        fp = next((p for p in field_paths if Path(p).parent.name == name), None)
-        field = None
-        if fp is not None:
-            with xr.open_dataset(fp) as f:
-                field = f.load()
-        n = runs.sizes["run"]
-        valid = runs["valid"].values if "valid" in runs else runs["stable"].values
-        invalid = int((~valid.astype(bool)).sum())
-        hsr = runs["hot_spot_ratio"].sel(rail="right").values
-        spread = (
-            f"Right-rail hot-spot ratio of the valid runs: median {np.nanmedian(hsr):.3g}, "
-            f"5-95 % range {np.nanpercentile(hsr, 5):.3g}-{np.nanpercentile(hsr, 95):.3g}, "
-            f"max {np.nanmax(hsr):.3g}."
-            if np.isfinite(hsr).any()
-            else "No valid run has a hot-spot ratio."
-        )
-        irr = (scenario_labels or {}).get(name)
-        md += [
-            f"## Track `{name}` ({tracks[name]}{', ' + irr if irr else ''})",
-            "",
-            f"{n} runs, {invalid} not valid. {spread}",
-            "",
-            index_table(ind),
-            "",
-            *findings(ind),
-            *refusals(ind),
-            "",
-            pawn_table(ind),
-            "",
-            f"![Sobol indices]({rel}/{name}-indices.png)",
-            "",
-            f"![Convergence]({rel}/{name}-convergence.png)",
-            "",
-            f"![Scatter]({rel}/{name}-scatter.png)",
-            "",
-            f"![Damage profiles]({rel}/{name}-profiles.png)",
-            "",
-            *validity_text(runs, name, rel),
-            *along_the_rail(field, name, rel),
-        ]
     md += [
+        template(
+            __package__,
+            "appendix.md",
+            method_title=method.TITLE,
+            conf_level=float(config["analysis"]["conf_level"]),
+            method_reading=reading,
+        ),
+        "",
+        *[a + "\n" for a in appendix],
         "## Configuration",
         "",
         "```yaml",

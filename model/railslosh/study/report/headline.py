@@ -118,7 +118,7 @@ def track_headline(runs: xr.Dataset, field: xr.Dataset | None, names) -> dict:
         if unsafe.any():
             from railslosh.study.design.validity import failure_region
 
-            h["unsafe_region"] = failure_region(runs, names, unsafe)
+            h["unsafe_region"] = failure_region(runs, names, unsafe, what="unsafe")
     if field is not None and "p_hot_spot" in field and "curvature" in field:
         from railslosh.study.analysis.curves import hot_spots_by_curve
 

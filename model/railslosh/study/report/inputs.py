@@ -1,0 +1,132 @@
+"""What the input of a track is, in the report's words: its source and licence, how its
+geometry was obtained (design elements, or curvature estimated from a plan view), its cant,
+its irregularities and the speed the runs were driven at.
+
+The attribution a source's licence asks for is stated with it: OpenStreetMap data
+(ODbL 1.0: "© OpenStreetMap contributors"), TTOBench (BSD-2-Clause), and the licence line of a
+``PROVENANCE.md`` beside the track file where there is one (as ``../shared/tracks`` has).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+OSM_ATTRIBUTION = (
+    "Map data © OpenStreetMap contributors, available under the Open Database Licence 1.0 "
+    "(openstreetmap.org/copyright)"
+)
+TTOBENCH_ATTRIBUTION = (
+    "TTOBench (D. Kouzoupis, I. Pendharkar, F. Corman, Operations Research Forum 4, 67, "
+    "2023), BSD 2-Clause licence"
+)
+
+
+def _looks_like_osm(path: Path) -> bool:
+    try:
+        with open(path, "rb") as f:
+            head = f.read(1 << 20).decode("utf-8", "replace").lower()
+    except OSError:
+        return False
+    return "openstreetmap" in head or '"railway"' in head or '"way/' in head
+
+
+def _provenance_licence(path: Path) -> str:
+    """The licence line of a PROVENANCE.md beside the file ('' if there is none)."""
+    prov = path.parent / "PROVENANCE.md"
+    try:
+        lines = prov.read_text(encoding="utf-8").splitlines()
+    except OSError:
+        return ""
+    for line in lines:
+        text = line.strip().lstrip("-* ").strip()
+        if text.lower().startswith(("licence", "license")):
+            return text.split(":", 1)[-1].strip().rstrip(".")
+    return ""
+
+
+def source_text(file: str) -> str:
+    """Where the track comes from, with the attribution its licence asks for."""
+    path = Path(file)
+    suffix = path.suffix.lower()
+    if suffix == ".geojson":
+        what = "a plan view in WGS84 lon/lat (GeoJSON)"
+        if _looks_like_osm(path):
+            what = f"OpenStreetMap ways (GeoJSON). {OSM_ATTRIBUTION}"
+    elif suffix == ".json":
+        what = f"design elements of TTOBench ({TTOBENCH_ATTRIBUTION})"
+    elif suffix in (".yaml", ".yml"):
+        what = "design elements (YAML)"
+    else:
+        what = "a table of stations (CSV)"
+    licence = _provenance_licence(path)
+    if licence and licence.lower() not in what.lower():
+        what += f"; licence: {licence}"
+    return f"`{file}`: {what}."
+
+
+def geometry_text(track: xr.Dataset | None) -> str:
+    """How the curvature was obtained, and the cant."""
+    if track is None:
+        return ""
+    parts = []
+    if int(track.attrs.get("estimated", 0)):
+        parts.append(
+            "Curvature estimated from the plan view's points (not design data: short "
+            "curves and transitions are smoothed, see docs/tracks.md)."
+        )
+    else:
+        parts.append("Curvature from the design elements.")
+    cant = np.abs(np.asarray(track["cant"].values, dtype=float)) if "cant" in track else None
+    source = str(track.attrs.get("cant_source", "")).strip()
+    if cant is None or not np.any(cant > 0):
+        parts.append(
+            "**No cant**: the data has none, so the curves carry their whole centrifugal "
+            "acceleration unbalanced; a real line would be canted, and these results overstate "
+            "the lateral loads in its curves."
+            + (" (`cant: design_rule` gives each curve a designer's cant.)" if not source else "")
+        )
+    else:
+        how = {
+            "from_file": "from the file",
+            "design_rule": "set by the design rule (docs/tracks.md)",
+        }.get(source, "from the file")
+        parts.append(f"Cant {how}, up to {1000 * float(cant.max()):.0f} mm.")
+    return " ".join(parts)
+
+
+def speed_text(parameters: Mapping, fixed: Mapping) -> str:
+    """The speed the runs were driven at."""
+    spec = parameters.get("speed_kmh")
+    if spec:
+        lo, hi = spec.get("low"), spec.get("high")
+        rng = f"{lo:g}-{hi:g} km/h" if lo is not None and hi is not None else "sampled"
+        return f"Each run at one constant speed, {rng} ({spec.get('distribution', '')})."
+    if "speed_kmh" in fixed:
+        return f"Every run at a constant {float(fixed['speed_kmh']):g} km/h."
+    return "Every run at the default constant speed."
+
+
+def input_text(
+    file: str,
+    track: xr.Dataset | None,
+    irregularity: str | None,
+    parameters: Mapping,
+    fixed: Mapping,
+) -> str:
+    """The report's paragraph on a track's input."""
+    desc = str(track.attrs.get("description", "")).strip() if track is not None else ""
+    parts = [source_text(file)]
+    if desc:
+        parts.append(desc if desc.endswith(".") else desc + ".")
+    parts.append(geometry_text(track))
+    parts.append(
+        f"Track irregularities: {irregularity}."
+        if irregularity
+        else "Smooth design geometry (no track irregularities)."
+    )
+    parts.append(speed_text(parameters, fixed))
+    return " ".join(p for p in parts if p)
