@@ -170,17 +170,23 @@ def test_quasi_static_load_transfer_closed_form():
 
 
 def test_cant_balances_the_curve():
-    """At the balance speed (v^2 kappa = g u / e) the car stays at rest in the curve."""
+    """At the balance speed (v^2 kappa = g u / e) the car stays at rest in the curve when the
+    cant does not roll it (the paper's assumption); with the roll (the default) the ramp
+    rolls the track plane and the car answers, but only while the ramp lasts and after."""
     radius, cant = 500.0, 0.1
     e = P0["contact_arm"]
     v = np.sqrt(G * cant / e * radius)
     station = np.arange(0, 1000.5, 0.5)
     kappa = np.interp(station, [0, 100, 300, 1000], [0, 0, 1 / radius, 1 / radius])
     u = np.interp(station, [0, 100, 300, 1000], [0, 0, cant, cant])
-    res = simulate((station, kappa, u), {}, speed_kmh=v * 3.6, ds=0.5)
+    res = simulate((station, kappa, u), {}, speed_kmh=v * 3.6, ds=0.5, cant_roll=False)
     assert np.max(np.abs(res["lateral_acceleration"].values)) < 1e-12
     W = float(res["total_weight"])
     assert np.max(np.abs(res["force_right"].values - W / 2)) < 1e-6 * W
+    rolled = simulate((station, kappa, u), {}, speed_kmh=v * 3.6, ds=0.5)
+    before = rolled["force_right"].values[station < 100.0]
+    assert np.max(np.abs(before - W / 2)) < 1e-6 * W  # at rest until the ramp begins
+    assert np.max(np.abs(rolled["force_right"].values - W / 2)) > 1e-3 * W
 
 
 # --- free response (paper Figure 3) ------------------------------------------------------

@@ -80,7 +80,9 @@ def test_inputs_are_the_cant_term_the_curvature_and_the_roll_acceleration():
     trk = _track(radius=400.0)
     irr = irregular.from_spectrum(trk, SPEC)
     e = np.array([1.45, 1.5])
-    bt = prepare_batch(trk, {"contact_arm": e}, speed_kmh=np.array([36.0, 72.0]), irregularity=irr)
+    bt = prepare_batch(
+        trk, {"contact_arm": e}, speed_kmh=np.array([36.0, 72.0]), irregularity=irr, cant_roll=False
+    )
     exc = bt.excitation
     assert exc.inputs == ("lateral_acceleration", "track_roll_acceleration")
     assert exc.signal_names == (
@@ -98,6 +100,32 @@ def test_inputs_are_the_cant_term_the_curvature_and_the_roll_acceleration():
     np.testing.assert_allclose(u[:, 0], lateral, rtol=1e-13, atol=1e-15)
     np.testing.assert_allclose(u[:, 1], v**2 / e[:, None] * irr.cross_level_d2, rtol=1e-14)
     # the streaming formulation (numpy) gives the reference forces for two inputs
+    z = history(bt.system, bt.disc, bt.x0, exc)
+    np.testing.assert_allclose(stream.forces(bt.system, bt.disc, bt.x0, exc), z[:, 0], rtol=1e-11)
+
+
+def test_inputs_of_the_plane_roll_are_cant_and_cross_level_by_angle_and_rate():
+    """The default: cant and cross-level roll the plane by psi = (u + c)/e, psi' = v (u + c)'/e
+    (central differences on the grid), the same gravity and alignment terms on a."""
+    trk = _track(radius=400.0)
+    n = trk.n_stations
+    trk = Track("c", trk.station, trk.curvature, np.full(n, 0.04), trk.ds)
+    irr = irregular.from_spectrum(trk, SPEC)
+    e = np.array([1.45, 1.5])
+    bt = prepare_batch(trk, {"contact_arm": e}, speed_kmh=np.array([36.0, 72.0]), irregularity=irr)
+    exc = bt.excitation
+    assert exc.inputs == ("lateral_acceleration", "track_roll", "track_roll_rate")
+    v = np.array([10.0, 20.0])[:, None]
+    u = exc.series()
+    lateral = v**2 * (trk.curvature + irr.alignment_d2) - GRAVITY / e[:, None] * (
+        trk.cant + irr.cross_level
+    )
+    np.testing.assert_allclose(u[:, 0], lateral, rtol=1e-13, atol=1e-15)
+    np.testing.assert_allclose(u[:, 1], (trk.cant + irr.cross_level) / e[:, None], rtol=1e-13)
+    h = trk.ds
+    c = irr.cross_level
+    slope = (c[2:] - c[:-2]) / (2 * h)  # the cant is constant: its slope is zero
+    np.testing.assert_allclose(u[:, 2, 1:-1], v / e[:, None] * slope, rtol=1e-10, atol=1e-15)
     z = history(bt.system, bt.disc, bt.x0, exc)
     np.testing.assert_allclose(stream.forces(bt.system, bt.disc, bt.x0, exc), z[:, 0], rtol=1e-11)
 

@@ -89,7 +89,8 @@ def _time_domain(cargo, which, ds, sign=1.0):
     bt = prepare_batch(
         _straight(n, ds), None, speed_kmh=np.array(SPEEDS), cargo=cargo, irregularity=irr
     )
-    assert bt.system.inputs == ("lateral_acceleration", "track_roll_acceleration")
+    # the cross-level rolls the plane by angle and rate (docs/model.md, "The cant rolls the car")
+    assert bt.system.inputs == ("lateral_acceleration", "track_roll", "track_roll_rate")
     z = history(bt.system, bt.disc, bt.x0, bt.excitation)
     return z[:, 0, n // 2 :] - bt.system.z0[:, 0, None], bt
 
@@ -107,6 +108,8 @@ def _transfer(bt, i, kind, omega):
     sI = 1j * (om * v)[:, None, None] * np.eye(s.n_states)
     x = np.linalg.solve(sI - s.A[i], np.broadcast_to(s.B[i], (om.size, *s.B[i].shape)))
     H = np.einsum("j,wjm->wm", s.Cz[i, 0], x) + s.Dz[i, 0]  # (w, inputs)
+    if kind == "cross_level" and "track_roll" in s.inputs:  # psi = c/e, psi' = i Omega v psi
+        return (-GRAVITY * H[:, 0] + H[:, 1] + 1j * (om * v) * H[:, 2]) / e
     if kind == "cross_level":  # -g psi on the lateral acceleration, psi'' = -(Omega v)^2 psi
         return -(GRAVITY / e) * H[:, 0] - (om * v) ** 2 / e * H[:, 1]
     return -((om * v) ** 2) * H[:, 0]  # v^2 y'' = -(Omega v)^2 y

@@ -251,6 +251,7 @@ def stream_measures(
     unloading_limit=outputs.UNLOADING_LIMIT,
     lead_in=DEFAULT_LEAD_IN,
     lazy: bool = False,
+    cant_roll: bool = True,
 ):
     """Streaming simulation + damage for one cargo:
     (measures dict, stable (N,), plan, p, v_kmh, n_runs).
@@ -264,6 +265,7 @@ def stream_measures(
         sloshing_model=sloshing_model,
         hold=hold,
         lead_in=lead_in,
+        cant_roll=cant_roll,
     )
     trk, system, stable = bt.track, bt.system, bt.stable
     e = np.broadcast_to(check_exponent(exponent), (system.n_runs,)).astype(float)
@@ -316,6 +318,7 @@ def damage_batch(
     profile: bool = True,
     unloading_limit: float = outputs.UNLOADING_LIMIT,
     lead_in: float = DEFAULT_LEAD_IN,
+    cant_roll: bool = True,
 ) -> xr.Dataset:
     """Streaming damage study of N runs: measures of the sloshing cargo, and
     ``sloshing_effect_<ref>`` and ``peak_increment_<ref>`` (percent) against each
@@ -334,6 +337,7 @@ def damage_batch(
         backend=backend,
         unloading_limit=unloading_limit,
         lead_in=lead_in,
+        cant_roll=cant_roll,
     )
     trk = as_track(track)
     meas, stable, plan, p, v_kmh, n_runs = stream_measures(trk, params, cargo="sloshing", **kw)
@@ -377,6 +381,7 @@ def damage_batch(
             "references": list(references),
             "unloading_limit": unloading_limit,
             "lead_in": lead_in,
+            "cant_roll": int(bool(cant_roll)),
         }
     )
     return out

@@ -15,7 +15,15 @@ The inputs the model knows are :data:`INPUTS`:
 * ``track_roll_acceleration`` psi'' (rad/s^2), the angular acceleration of the track plane
   (psi = cross-level / contact arm, + raising the right rail) about the track centre line
   at rail level; the coordinates are relative to that plane (docs/model.md, "Track
-  irregularities").
+  irregularities");
+* ``track_roll`` psi (rad) and ``track_roll_rate`` psi' (rad/s), the same roll of the track
+  plane given by its angle and rate instead of its acceleration ("the cant rolls the car",
+  docs/model.md): a piecewise-linear psi (a linear cant ramp) has Dirac impulses in psi'',
+  which no sampled input represents, but psi itself is piecewise linear, which the
+  first-order hold integrates exactly.  With these inputs the state is shifted,
+  x = y - (A B_psi) psi - B_psi psi' (B_psi the column of psi''), so that
+  x' = A x + B_a a + (A^2 B_psi) psi: no psi'' anywhere, and psi' only in the outputs
+  (:attr:`System.state_shift`).
 
 A system is built for the inputs a batch needs (``inputs``, default the lateral
 acceleration alone), so a curvature-only batch stays a one-input system.  What makes up
@@ -40,7 +48,9 @@ from railslosh.vehicle.parameters import CARGOS, Derived, derive
 # output rows of the state-space output equation
 OUTPUTS = ("force_right", "roll", "slosh")
 # input channels of the equations of motion (the possible columns of B, Dz, E), in order
-INPUTS = ("lateral_acceleration", "track_roll_acceleration")
+INPUTS = ("lateral_acceleration", "track_roll_acceleration", "track_roll", "track_roll_rate")
+#: the inputs that give the plane's roll by angle and rate (a shifted state, see above)
+PLANE_INPUTS = ("track_roll", "track_roll_rate")
 # the inputs of a system built without naming them (curvature and cant only)
 DEFAULT_INPUTS = ("lateral_acceleration",)
 
@@ -66,6 +76,9 @@ class System:
     total_weight: np.ndarray  # (N,)
     derived: Derived
     inputs: tuple[str, ...] = DEFAULT_INPUTS  # names of the m input columns
+    #: (N, n, m) or None: the physical state is y = x + state_shift u (non-zero only for
+    #: the columns of :data:`PLANE_INPUTS`); None: x is the physical state
+    state_shift: np.ndarray | None = None
 
     @property
     def n_states(self) -> int:
@@ -107,6 +120,11 @@ def second_order(
     if cargo not in CARGOS:
         raise ParameterError(f"cargo '{cargo}' is not one of: {', '.join(CARGOS)}")
     inputs = check_inputs(inputs)
+    if any(u in PLANE_INPUTS for u in inputs):
+        raise ParameterError(
+            f"second_order: {', '.join(PLANE_INPUTS)} are not forcings of M q'' + C q' + K q "
+            "(build_system shifts the state for them)"
+        )
     n = max(np.size(v) for v in p.values())
     d = derive(p, sloshing_model)
     mB, rc, Ip = _b(p["sprung_mass"], n), _b(p["roll_arm"], n), _b(p["roll_inertia"], n)
@@ -182,8 +200,41 @@ def build_system(
     inputs=DEFAULT_INPUTS,
 ) -> System:
     """State-space form (the paper's eqs. (5)-(7)) with the force output (eq. (4)), for the
-    m ``inputs`` (names of :data:`INPUTS`, in the order of the columns of B and Dz)."""
+    m ``inputs`` (names of :data:`INPUTS`, in the order of the columns of B and Dz).
+
+    With ``track_roll`` and/or ``track_roll_rate`` among the inputs the state is the shifted
+    x = y - S u (S = :attr:`System.state_shift`: A B_psi for psi, B_psi for psi', B_psi the
+    column of psi''); the other columns are those of the system without them, bit for bit."""
     inputs = check_inputs(inputs)
+    if not any(u in PLANE_INPUTS for u in inputs):
+        return _state_space(p, cargo, sloshing_model, inputs)
+    base = tuple(u for u in inputs if u not in PLANE_INPUTS)
+    aux = base + (() if "track_roll_acceleration" in base else ("track_roll_acceleration",))
+    s = _state_space(p, cargo, sloshing_model, aux)
+    n, ns = s.A.shape[:2]
+    Bp = s.B[:, :, aux.index("track_roll_acceleration")]  # (N, n): the column of psi''
+    ABp = np.einsum("nij,nj->ni", s.A, Bp)
+    B = np.zeros((n, ns, len(inputs)))
+    Dz = np.zeros((n, 3, len(inputs)))
+    E = np.zeros((n, s.E.shape[1], len(inputs)))
+    S = np.zeros((n, ns, len(inputs)))
+    for j, name in enumerate(inputs):
+        if name == "track_roll":  # x' gets A^2 B_psi psi, y = x + A B_psi psi (+ B_psi psi')
+            B[:, :, j] = np.einsum("nij,nj->ni", s.A, ABp)
+            Dz[:, :, j] = np.einsum("noj,nj->no", s.Cz, ABp)
+            S[:, :, j] = ABp
+        elif name == "track_roll_rate":  # outputs only (a step at a kink of the ramp)
+            Dz[:, :, j] = np.einsum("noj,nj->no", s.Cz, Bp)
+            S[:, :, j] = Bp
+        else:
+            i = aux.index(name)
+            B[:, :, j], Dz[:, :, j], E[:, :, j] = s.B[:, :, i], s.Dz[:, :, i], s.E[:, :, i]
+    return System(
+        cargo, s.A, B, s.Cz, Dz, s.z0, s.M, s.C, s.K, E, s.total_weight, s.derived, inputs, S
+    )
+
+
+def _state_space(p, cargo, sloshing_model, inputs) -> System:
     M, C, K, E, Gq, Ga, Gacc, d = second_order(p, cargo, sloshing_model, inputs)
     n, dof, n_in = E.shape
     Minv = np.linalg.inv(M)
@@ -236,6 +287,8 @@ def equilibrium(system: System, u0) -> np.ndarray:
     q = np.linalg.solve(system.K, rhs[..., None])[..., 0]
     x = np.zeros((system.n_runs, system.n_states))
     x[:, 0::2] = q
+    if system.state_shift is not None:  # the shifted state x = y - S u of the plane's roll
+        x = x - np.einsum("nim,nm->ni", system.state_shift, u0)
     return x
 
 

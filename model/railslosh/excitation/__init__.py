@@ -14,8 +14,13 @@ Adding a channel: write ``excitation/<name>.py`` with the four members above and
 in :data:`CHANNELS`; a new system input also needs its column in
 :func:`railslosh.dynamics.system.second_order`.
 
-Channels: ``lateral`` (curvature and cant, :mod:`.lateral`) and ``irregularity`` (cross-level
-and alignment attached to the track, :mod:`.irregular`).  A batch's system has exactly the
+Channels: ``lateral`` (curvature and the cant's in-plane gravity, :mod:`.lateral`),
+``cant_roll`` (the roll of the track plane by the design cant, :mod:`.cant_roll`) and
+``irregularity`` (cross-level and alignment attached to the track, :mod:`.irregular`), or
+``irregularity_roll`` (the same, its cross-level rolling the plane like the cant,
+:mod:`.irregular_roll`).  :func:`default_channels` picks them for a track: the cant and the
+cross-level roll the car (``cant_roll=True``, the default) or they do not (the paper's
+assumption for the design cant).  A batch's system has exactly the
 inputs its channels drive (:func:`inputs_of`, in the order of
 :data:`railslosh.dynamics.INPUTS`): curvature and cant alone give the one-input system.
 """
@@ -28,9 +33,15 @@ import numpy as np
 
 from railslosh.dynamics.system import INPUTS
 from railslosh.errors import ParameterError
-from railslosh.excitation import irregular, lateral
+from railslosh.excitation import cant_roll as cant_roll_channel
+from railslosh.excitation import irregular, irregular_roll, lateral
 
-CHANNELS = {lateral.NAME: lateral, irregular.NAME: irregular}
+CHANNELS = {
+    lateral.NAME: lateral,
+    cant_roll_channel.NAME: cant_roll_channel,
+    irregular.NAME: irregular,
+    irregular_roll.NAME: irregular_roll,
+}
 DEFAULT_CHANNELS = (lateral.NAME,)
 
 
@@ -38,6 +49,19 @@ def _channel(name):
     if name not in CHANNELS:
         raise ParameterError(f"excitation '{name}' is not one of: {', '.join(CHANNELS)}")
     return CHANNELS[name]
+
+
+def default_channels(track, cant_roll: bool = True, irregularity: bool = False) -> tuple:
+    """The channels of a track: ``lateral``; with ``cant_roll`` also ``cant_roll`` where the
+    track has cant and ``irregularity_roll`` for an attached irregularity, without it the
+    paper's formulation (the design cant's roll left out, the cross-level by psi'':
+    ``irregularity``).  A track without cant keeps the one-input system."""
+    out = [lateral.NAME]
+    if cant_roll and np.any(np.asarray(track.cant) != 0.0):
+        out.append(cant_roll_channel.NAME)
+    if irregularity:
+        out.append(irregular_roll.NAME if cant_roll else irregular.NAME)
+    return tuple(out)
 
 
 def inputs_of(channels) -> tuple[str, ...]:

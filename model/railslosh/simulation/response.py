@@ -108,6 +108,7 @@ def simulate(
     hold: str = "foh",
     outputs=ALL_OUTPUTS,
     ds: float | None = None,
+    cant_roll: bool = True,
 ) -> xr.Dataset:
     """Simulate the tank car along ``track``.
 
@@ -118,7 +119,8 @@ def simulate(
     (at rest relative to the car if the track starts straight).  Returns a Dataset over
     ``station`` (and ``run`` when batched) with the requested ``outputs``.  An unstable
     parameter set raises :class:`ParameterError` for a single run; in a batch it gives NaN
-    and ``stable = False``.
+    and ``stable = False``.  ``cant_roll``: the cant rolls the car (default; False: the
+    paper's assumption, docs/model.md "The cant rolls the car").
     """
     unknown = set(outputs) - set(ALL_OUTPUTS)
     if unknown:
@@ -127,7 +129,13 @@ def simulate(
         )
     trk = as_track(track, ds)
     bt = prepare_batch(
-        trk, params, speed_kmh=speed_kmh, cargo=cargo, sloshing_model=sloshing_model, hold=hold
+        trk,
+        params,
+        speed_kmh=speed_kmh,
+        cargo=cargo,
+        sloshing_model=sloshing_model,
+        hold=hold,
+        cant_roll=cant_roll,
     )
     p, v_kmh, n_runs, system, stable = bt.p, bt.v_kmh, bt.n_runs, bt.system, bt.stable
     _check_stable(stable, p, n_runs)
@@ -176,6 +184,7 @@ def simulate(
             "cargo": cargo,
             "sloshing_model": sloshing_model,
             "hold": hold,
+            "cant_roll": int(bool(cant_roll)),
             "track": trk.name,
             "track_source": str(trk.source),
             "ds": trk.ds,

@@ -87,14 +87,14 @@ class Batch:
     x0: np.ndarray  # (N, n) state at the first station
 
 
-def _channels(trk, channels):
-    """The excitation channels: as given, or the design track (``lateral``) plus the
-    ``irregularity`` when one is attached to the track."""
+def _channels(trk, channels, cant_roll=True):
+    """The excitation channels: as given, or those of :func:`excitation.default_channels`
+    (the design track, its cant's roll with ``cant_roll``, the irregularity when one is
+    attached to the track)."""
     if channels is not None:
         return tuple(channels)
-    if irregular.irregularity_of(trk) is not None:
-        return (*excitation.DEFAULT_CHANNELS, irregular.NAME)
-    return excitation.DEFAULT_CHANNELS
+    has_irr = irregular.irregularity_of(trk) is not None
+    return excitation.default_channels(trk, cant_roll, has_irr)
 
 
 def prepare_batch(
@@ -108,6 +108,7 @@ def prepare_batch(
     channels=None,
     irregularity=None,
     lead_in: float = DEFAULT_LEAD_IN,
+    cant_roll: bool = True,
 ) -> Batch:
     """Everything the engine needs for N runs on ``track``.  On a track that starts straight
     and level the car starts at rest; on one that starts in a curve it arrives through a
@@ -118,11 +119,16 @@ def prepare_batch(
     spec such as ``{"spectrum": "fra", "class": 4, "seed": 7}`` or a measured CSV path) is
     attached to the track first.  ``channels`` default: ``lateral``, plus ``irregularity``
     when the track carries one.  The system gets exactly the inputs the channels drive, so
-    a curvature-only batch is the one-input system (the compiled streaming kernel's)."""
+    a curvature-only batch is the one-input system (the compiled streaming kernel's).
+
+    ``cant_roll`` (default True): the cant and the cross-level roll the car through the
+    plane's roll psi = (u + c) / e (docs/model.md, "The cant rolls the car"); False is the
+    paper's assumption (the design cant only as the in-plane gravity -g u / e, the
+    cross-level by psi'' = v^2 c'' / e), the computation of before, unchanged."""
     trk = as_track(track)
     if irregularity is not None:
         trk = irregular.attach(trk, irregular.irregularity_for(trk, irregularity))
-    channels = _channels(trk, channels)
+    channels = _channels(trk, channels, cant_roll)
     inputs = excitation.inputs_of(channels)
     p, v_kmh, n_runs, system = prepare(params, speed_kmh, cargo, sloshing_model, inputs)
     stable = dynamics.stable_runs(system)

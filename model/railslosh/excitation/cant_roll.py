@@ -1,0 +1,49 @@
+"""Excitation channel ``cant_roll``: the design cant rolls the car (docs/model.md, "The cant
+rolls the car").
+
+The cant u(s) (m, + raises the right rail) rolls the track plane by psi = u / e about the
+rail-level centre line, exactly as the random cross-level does: one rail-height difference,
+one formulation.  Its in-plane gravity -g u / e stays on the lateral acceleration (channel
+``lateral``); this channel adds the plane's roll.  At constant speed psi'' = v^2 u'' / e, and
+on a linear cant ramp u'' is a Dirac impulse at each ramp end, which no sampled input can
+carry.  So the roll enters by angle and rate, the system inputs ``track_roll`` psi = u / e and
+``track_roll_rate`` psi' = v u' / e, in the shifted state of
+:func:`railslosh.dynamics.build_system`: psi is piecewise linear between stations (the
+track's cant is, docs/tracks.md), which the first-order hold integrates exactly, and psi'
+only enters the outputs.  The slope u' at a station is the central difference (the mean of
+the slopes on either side: at a ramp end the mean of the two one-sided limits of the
+outputs), one-sided at the track's ends.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+NAME = "cant_roll"
+#: the system inputs this channel drives
+INPUTS = ("track_roll", "track_roll_rate")
+#: the track signals it reads: the cant and its slope du/ds (1)
+SIGNALS = ("cant", "cant_slope")
+
+
+def slope(values: np.ndarray, ds: float) -> np.ndarray:
+    """d/ds of a signal that is linear between stations, at the stations: the central
+    difference (the mean of the two one-sided slopes), one-sided at the ends."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return np.zeros_like(v)
+    return np.gradient(v, float(ds))
+
+
+def signals(track) -> dict[str, np.ndarray]:
+    u = np.asarray(track.cant, dtype=float)
+    return {"cant": u, "cant_slope": slope(u, track.ds)}
+
+
+def gains(p: dict[str, np.ndarray], v: np.ndarray) -> dict[tuple[str, str], np.ndarray]:
+    """Per-run gains (N,): psi = u / e, psi' = v u' / e (v in m/s, e = contact_arm)."""
+    e = p["contact_arm"]
+    return {
+        ("track_roll", "cant"): 1.0 / e,
+        ("track_roll_rate", "cant_slope"): v / e,
+    }
