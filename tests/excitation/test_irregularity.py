@@ -171,7 +171,9 @@ def test_erri_cross_level_is_the_published_angle_psd_times_contact_distance_squa
     oc, orr, os_ = 0.8246, 0.0206, 0.4380
     angle = (a_v / b**2) * oc**2 * om**2 / ((om**2 + orr**2) * (om**2 + oc**2) * (om**2 + os_**2))
     np.testing.assert_allclose(spec.cross_level_angle(om), angle, rtol=1e-12)
-    np.testing.assert_allclose(spec.cross_level(om), (2 * b) ** 2 * angle, rtol=1e-12)
+    # turned into a height with the contact arm e = 1.49 m, which turns it back into the
+    # angle psi = c / e in the dynamics: the car rolls by the published angle
+    np.testing.assert_allclose(spec.cross_level(om), 1.49**2 * angle, rtol=1e-12)
     align = 6.125e-7 * oc**2 / ((om**2 + orr**2) * (om**2 + oc**2))
     np.testing.assert_allclose(spec.alignment(om), align, rtol=1e-12)
 

@@ -34,7 +34,15 @@ from railslosh.quantities import outputs
 from railslosh.simulation.setup import as_track
 
 from .markdown import fmt, md_table, template
-from .settings import DAMPINGS, LAWS, RAIL, SEGMENT_LENGTH, SPEEDS_KMH, scenario_params
+from .settings import (
+    CANT_ROLL,
+    DAMPINGS,
+    LAWS,
+    RAIL,
+    SEGMENT_LENGTH,
+    SPEEDS_KMH,
+    scenario_params,
+)
 
 SPECTRUM = "fra"
 CLASSES = (4, 6)  # FRA track classes; 6 is the better track
@@ -68,6 +76,7 @@ def runs(track, speeds, laws=LAWS, *, irregularity=None, damping: float = DAMPIN
         exponent=N.ravel(),
         layout=axle_layout(DAMAGE_LAYOUT),
         segment_length=SEGMENT_LENGTH,
+        cant_roll=CANT_ROLL,
     )
     params = scenario_params(liquid_damping=damping)
     meas, stable = {}, np.ones(V.size, dtype=bool)

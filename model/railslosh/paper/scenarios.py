@@ -23,6 +23,7 @@ from .beyond import IrregularStudy
 from .beyond import study as irregular_study
 from .physics import free_response_log, pendulum_frequency
 from .settings import (
+    CANT_ROLL,
     DAMPINGS,
     GRID_VARIABLES,
     LAWS,
@@ -62,6 +63,7 @@ def scenario_grid(
         exponent=N.ravel(),
         segment_length=segment_length,
         sloshing_model=sloshing_model,
+        cant_roll=CANT_ROLL,
     )
     d = damage_batch(trk, params, layout=layout, references=REFERENCES, profile=False, **kw)
     if not bool(np.all(d["stable"].values)):
@@ -109,6 +111,7 @@ def histories(
             speed_kmh=np.asarray(speeds, float),
             cargo=cargo,
             sloshing_model=sloshing_model,
+            cant_roll=CANT_ROLL,
         )
         r = r[
             ["force_right", "force_left", "roll", "slosh", "lateral_acceleration", "total_weight"]

@@ -26,6 +26,12 @@ SWEEP_KMH = (20.0, 80.0)
 SEGMENT_LENGTH = 10.0  # m
 RAIL = "right"  # the paper's wheel forces are those of the right side
 INITIAL_SLOSH_RATE = 0.1  # rad/s, Figure 3
+#: the paper's assumption: the design cant acts only as the in-plane gravity -g u / e, its
+#: roll of the track plane is left out, and the irregular track's cross-level rolls the
+#: plane by psi'' = v^2 c'' / e (the formulation of the reproduction's numbers).  The library
+#: default is True (docs/model.md, "The cant rolls the car").  The paper's track has no cant,
+#: so on it this setting changes only the irregular-track section's formulation.
+CANT_ROLL = False
 
 #: the paper's stated numbers (section 4 and the abstract)
 PAPER = {

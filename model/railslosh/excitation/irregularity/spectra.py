@@ -27,6 +27,7 @@ from typing import ClassVar
 import numpy as np
 
 from railslosh.errors import ParameterError
+from railslosh.quantities.inputs import PARAMETERS
 
 KINDS = ("cross_level", "alignment")
 
@@ -58,6 +59,11 @@ OMEGA_R_ERRI = 0.0206
 OMEGA_S_ERRI = 0.4380
 #: Half the distance between the contact points of the published cross-level spectrum (m).
 B_ERRI = 0.75
+#: The distance (m) that turns the published cross-level angle into the height difference
+#: c = e psi: the car's contact arm (its default, 1.49 m), which turns c back into the angle
+#: psi = c / e in the dynamics -- one value both ways, so a car of the default geometry rolls
+#: by the published angle (with 2b = 1.5 m here, psi was 0.67 % too large; docs/irregularities.md)
+CONTACT_DISTANCE_ERRI = PARAMETERS["contact_arm"].default
 #: level -> (A_a, A_v) in m rad.
 ERRI_TABLE: dict[str, tuple[float, float]] = {
     "low": (2.119e-7, 4.032e-7),
@@ -213,7 +219,10 @@ class ErriSpectrum(_Base):
     """ERRI B176 spectrum; A in m rad, Omega in rad/m, cross-level converted to m.
 
     S_a = A_a Oc^2 / ((O^2 + Or^2)(O^2 + Oc^2)),
-    S_c = (2b)^2 (A_v / b^2) Oc^2 O^2 / ((O^2 + Or^2)(O^2 + Oc^2)(O^2 + Os^2)).
+    S_c = e^2 (A_v / b^2) Oc^2 O^2 / ((O^2 + Or^2)(O^2 + Oc^2)(O^2 + Os^2)),
+
+    b = 0.75 m of the published formula, e the contact distance of the height conversion
+    (:data:`CONTACT_DISTANCE_ERRI`, the contact arm that turns c back into the angle).
     """
 
     level: str
@@ -223,11 +232,13 @@ class ErriSpectrum(_Base):
     omega_r: float = OMEGA_R_ERRI
     omega_s: float = OMEGA_S_ERRI
     b: float = B_ERRI
+    contact_distance: float = CONTACT_DISTANCE_ERRI
     name: ClassVar[str] = "erri"
     source: ClassVar[str] = (
         "ERRI B176 / DB low- and high-disturbance spectra; A_a, A_v in m rad, Omega_c = 0.8246, "
         "Omega_r = 0.0206, Omega_s = 0.4380 rad/m; cross-level angle PSD (A_v/b^2, b = 0.75 m) "
-        "times (2b)^2 gives the height difference in m; one-sided in rad/m"
+        "times e^2 (e = 1.49 m, the contact arm) gives the height difference in m; one-sided "
+        "in rad/m"
     )
 
     def _den(self, om):
@@ -238,7 +249,7 @@ class ErriSpectrum(_Base):
 
     def cross_level_angle(self, omega):
         """Published cross-level PSD of the angle (rad^2/(rad/m)), b = half contact distance."""
-        return self.cross_level(omega) / (2 * self.b) ** 2
+        return self.cross_level(omega) / self.contact_distance**2
 
     def _cross_level(self, om):
         angle = (
@@ -247,7 +258,7 @@ class ErriSpectrum(_Base):
             * om**2
             / (self._den(om) * (om**2 + self.omega_s**2))
         )
-        return (2 * self.b) ** 2 * angle
+        return self.contact_distance**2 * angle
 
     @property
     def label(self) -> str:
