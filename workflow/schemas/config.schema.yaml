@@ -147,7 +147,8 @@ properties:
         quantity:
           enum: [hot_spot_ratio, hot_spot_ratio_p99_p50, hot_spot_station, damage_total, damage_index,
                  peak_force, min_force, unloading_ratio, unloading_station, lift_off, unsafe,
-                 overturning_acceleration, sloshing_effect_frozen, sloshing_effect_damped,
+                 overturning_acceleration, cant_deficiency_max, cant_deficiency_share,
+                 cant_excess_max, cant_excess_share, sloshing_effect_frozen, sloshing_effect_damped,
                  peak_increment_frozen, peak_increment_damped]
         rail: {enum: [right, left], default: right}
         transform: {enum: [none, log], default: none}

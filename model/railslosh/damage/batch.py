@@ -20,6 +20,7 @@ import numpy as np
 import xarray as xr
 
 from railslosh import dynamics
+from railslosh.constants import KMH
 from railslosh.damage.layout import LAYOUTS, AxleLayout, axle_layout, check_exponent
 from railslosh.damage.segments import SegmentPlan
 from railslosh.engine.stream import stream
@@ -65,6 +66,8 @@ def _context(
     static_gain=None,
     fmin_station=None,
     unloading_limit=outputs.UNLOADING_LIMIT,
+    track=None,
+    speed=None,
 ) -> outputs.MeasureContext:
     return outputs.MeasureContext(
         seg,
@@ -76,6 +79,9 @@ def _context(
         fmin_station=fmin_station,
         static_gain=static_gain,
         unloading_limit=unloading_limit,
+        curvature=None if track is None else track.curvature,
+        cant=None if track is None else track.cant,
+        speed=speed,
     )
 
 
@@ -184,6 +190,9 @@ def damage(
     meas = measures(ctx)
     if gain is None:  # a result without the system's quasi-static gain
         meas.pop("overturning_acceleration")
+    for name in ("cant_deficiency_max", "cant_deficiency_share", "cant_excess_max"):
+        meas.pop(name)  # a force history does not carry the track's curvature and cant
+    meas.pop("cant_excess_share")
     invalidate_lift_off(meas)
     out = _to_dataset(meas, plan, batched, rails)
     out.attrs["damage_exponent"] = float(e[0]) if np.all(e == e[0]) else "per run"
@@ -294,6 +303,8 @@ def stream_measures(
         W=system.total_weight,
         static_gain=dynamics.static_gain(system),
         unloading_limit=unloading_limit,
+        track=trk,
+        speed=bt.v_kmh * KMH,
     )
     if lazy:
         return _LazyMeasures(ctx, stable), stable, plan, bt.p, bt.v_kmh, bt.n_runs

@@ -40,9 +40,34 @@ class MeasureContext:
     fmin_station: np.ndarray | None = None  # (N, 2) station of the minimum force, m
     static_gain: np.ndarray | None = None  # (N,) quasi-static dF_right / da, N per m/s^2
     unloading_limit: float = UNLOADING_LIMIT
+    #: the track's curvature and cant (K,) and the runs' speeds (N,) m/s, for the cant
+    #: deficiency and excess (None: those measures are NaN)
+    curvature: np.ndarray | None = None
+    cant: np.ndarray | None = None
+    speed: np.ndarray | None = None
 
     # Statistics along the segments that several measures share, each computed once (one
     # pass over segment_damage, or blocks of rows sorted in one buffer for the order statistics).
+
+    @cached_property
+    def cant_imbalance(self) -> dict:
+        """Per run: the maximum cant deficiency and excess (m) and the share of the line's
+        stations above their limits (:func:`railslosh.track.cant.imbalance_statistics`)."""
+        from railslosh.track.cant import imbalance_statistics
+
+        if self.curvature is None or self.cant is None or self.speed is None:
+            nan = np.full(self.fmin.shape[0], np.nan)
+            return dict.fromkeys(
+                (
+                    "cant_deficiency_max",
+                    "cant_excess_max",
+                    "cant_deficiency_share",
+                    "cant_excess_share",
+                ),
+                nan,
+            )
+        speed = np.broadcast_to(np.asarray(self.speed, dtype=float), (self.fmin.shape[0],))
+        return imbalance_statistics(self.curvature, self.cant, speed)
 
     @cached_property
     def segment_sum(self) -> np.ndarray:
@@ -307,6 +332,40 @@ for _spec in (
             if c.static_gain is not None
             else np.full(c.fmin.shape[0], np.nan)
         ),
+        per_rail=False,
+        valid_after_lift_off=True,
+    ),
+    _M(
+        "cant_deficiency_max",
+        "m",
+        "largest cant deficiency along the line at the run's speed, 1.5 v^2 |kappa| / g - cant "
+        "(0 where the cant is never deficient)",
+        lambda c: c.cant_imbalance["cant_deficiency_max"],
+        per_rail=False,
+        valid_after_lift_off=True,
+    ),
+    _M(
+        "cant_deficiency_share",
+        "1",
+        "share of the line's stations whose cant deficiency exceeds 0.130 m (EN 13803, freight)",
+        lambda c: c.cant_imbalance["cant_deficiency_share"],
+        per_rail=False,
+        valid_after_lift_off=True,
+    ),
+    _M(
+        "cant_excess_max",
+        "m",
+        "largest cant excess along the line at the run's speed, cant - 1.5 v^2 |kappa| / g "
+        "(0 where the cant is never in excess)",
+        lambda c: c.cant_imbalance["cant_excess_max"],
+        per_rail=False,
+        valid_after_lift_off=True,
+    ),
+    _M(
+        "cant_excess_share",
+        "1",
+        "share of the line's stations whose cant excess exceeds 0.110 m (EN 13803)",
+        lambda c: c.cant_imbalance["cant_excess_share"],
         per_rail=False,
         valid_after_lift_off=True,
     ),

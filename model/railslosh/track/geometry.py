@@ -62,6 +62,9 @@ class Track:
     estimated: bool = False  # True if curvature was estimated from plan-view points
     #: (n, 2) WGS84 lon/lat of the source polyline (GeoJSON/OSM input), for maps; else None
     lonlat: np.ndarray | None = None
+    #: which cant the track carries: "from_file", "none" or "design_rule at V km/h"
+    #: (the per-track option ``cant``, :mod:`railslosh.track.cant`)
+    cant_source: str = "from_file"
 
     def __post_init__(self) -> None:
         ds = float(self.ds)
@@ -220,6 +223,7 @@ class Track:
             "max_cant": self.max_cant,
             "ds": self.ds,
             "estimated": self.estimated,
+            "cant_source": self.cant_source,
         }
 
     def __repr__(self) -> str:

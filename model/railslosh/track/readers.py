@@ -60,6 +60,8 @@ def load_track(
     smoothing_length=None,
     line_name: str | None = None,
     allow_reverse_cant: bool = False,
+    cant: str = "from_file",
+    design_speed_kmh: float | None = None,
 ) -> Track:
     """Read a track file (format chosen by extension and content) onto the grid of step ``ds`` (m).
 
@@ -67,11 +69,16 @@ def load_track(
     plan-view polylines only (default 50 m); ``line_name`` picks one line of a GeoJSON
     file (OSM ways with that ``name`` are chained).  Both are ignored for the other
     formats, so one set of options can serve a list of tracks of mixed formats.  Cant on the
-    inner rail of a curve is an error naming the station unless ``allow_reverse_cant``."""
+    inner rail of a curve is an error naming the station unless ``allow_reverse_cant``.
+    ``cant``: ``from_file`` (default), ``design_rule`` (at ``design_speed_kmh``) or ``none``
+    (:func:`railslosh.track.cant.apply_cant_option`, docs/tracks.md)."""
+    from railslosh.track.cant import apply_cant_option
+
     if isinstance(path, Track):
-        return path
+        return apply_cant_option(path, cant, design_speed_kmh, where=path.name)
     track = _load(path, ds, smoothing_length, line_name)
-    return check_cant_side(track, str(path), allow_reverse_cant)
+    track = check_cant_side(track, str(path), allow_reverse_cant)
+    return apply_cant_option(track, cant, design_speed_kmh, where=str(path))
 
 
 def _load(path, ds, smoothing_length, line_name) -> Track:

@@ -52,6 +52,7 @@ def _dataset(track: Track) -> xr.Dataset:
             "track_source": str(track.source),
             "description": track.description,
             "estimated": int(track.estimated),
+            "cant_source": track.cant_source,
         },
     )
 
@@ -76,5 +77,6 @@ def read_track_netcdf(path) -> Track:
         source=str(ds.attrs.get("track_source", path)),
         description=str(ds.attrs.get("description", "")),
         estimated=bool(ds.attrs.get("estimated", 0)),
+        cant_source=str(ds.attrs.get("cant_source", "from_file")),
         lonlat=np.stack([ds["lon"].values, ds["lat"].values], axis=1) if "lon" in ds else None,
     )
