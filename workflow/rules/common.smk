@@ -49,6 +49,8 @@ REPORTS = STUDY["reports_dir"]
 TRACKS = study_config.track_names(STUDY)
 # each track's irregularity spec (None: smooth), from the study's or the entry's section
 TRACK_IRREGULARITY = study_config.track_irregularities(STUDY)
+# each track's options (the study's track_options with the entry's own on top)
+TRACK_OPTIONS = {e["name"]: e["options"] for e in study_config.track_entries(STUDY)}
 # (smooth, irregular) tracks that run the same file: the report sets them side by side
 SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
 # the figures' formats: PNG, and an SVG copy of each with figures.svg
@@ -80,6 +82,10 @@ def track_file(wildcards):
 
 def track_irregularity(wildcards):
     return TRACK_IRREGULARITY[wildcards.track]
+
+
+def track_options(wildcards):
+    return TRACK_OPTIONS[wildcards.track]
 
 
 def chunk_files(wildcards):

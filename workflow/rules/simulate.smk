@@ -33,7 +33,7 @@ rule prepare_track:
         mem_mb=2000,
         runtime=10,
     params:
-        options=STUDY["track_options"],
+        options=track_options,
         irregularity=track_irregularity,
     script:
         "../scripts/prepare_track.py"

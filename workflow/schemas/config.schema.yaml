@@ -36,7 +36,13 @@ properties:
         irregularity:
           $ref: "#/properties/irregularity"
           description: "this track's irregularities, replacing the study's irregularity section (null: smooth)"
-    description: "track files (any format of docs/tracks.md; a track's name is its file stem) or scenarios {file, name, irregularity} (docs/workflow.md)"
+        ds: {type: number, exclusiveMinimum: 0, description: "this track's station step in m (overrides track_options.ds)"}
+        smoothing_length: {type: [number, "null"], exclusiveMinimum: 0, description: "this track's smoothing length (m)"}
+        line_name: {type: [string, "null"], description: "this track's line in an OpenStreetMap/GeoJSON export"}
+        allow_reverse_cant: {type: boolean}
+        cant: {enum: [from_file, design_rule, none], description: "this track's cant (docs/tracks.md)"}
+        design_speed_kmh: {type: [number, "null"], exclusiveMinimum: 0, description: "the line's speed (km/h) for cant: design_rule"}
+    description: "track files (any format of docs/tracks.md; a track's name is its file stem) or scenarios {file, name, irregularity, and track options of their own} (docs/workflow.md)"
   track_options:
     type: object
     additionalProperties: false
@@ -46,6 +52,8 @@ properties:
       smoothing_length: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "m, for curvature estimated from plan-view points"}
       line_name: {type: [string, "null"], default: null, description: "line to chain from an OpenStreetMap export"}
       allow_reverse_cant: {type: boolean, default: false, description: "accept cant on the inner rail of a curve (real reverse-cant data)"}
+      cant: {enum: [from_file, design_rule, none], default: from_file, description: "the cant: the file's, the design rule's at design_speed_kmh, or none (docs/tracks.md)"}
+      design_speed_kmh: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "km/h, the line's speed for cant: design_rule (until the speed limits feed it)"}
   parameters:
     type: object
     minProperties: 2
@@ -85,6 +93,7 @@ properties:
       store_profiles: {type: boolean, default: true, description: keep the damage profile of every run}
       unloading_limit: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.6, description: "wheel unloading dQ/Q0 above which a run is unsafe (EN 14363 / UIC 518)"}
       lead_in: {type: number, minimum: 0, default: 100.0, description: "m, the transition from a straight into a track that starts in a curve (docs/model.md)"}
+      cant_roll: {type: boolean, default: true, description: "the cant and the cross-level roll the car (docs/model.md); false: the paper's assumption"}
   sampling:
     type: object
     additionalProperties: false

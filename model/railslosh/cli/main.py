@@ -48,6 +48,24 @@ def _write(ds, path: str, **kw) -> None:
     print(f"wrote {path}")
 
 
+def add_cant_options(p: argparse.ArgumentParser) -> None:
+    """--cant and --design-speed-kmh (docs/tracks.md, "Cant where the data has none")."""
+    p.add_argument(
+        "--cant",
+        choices=["from_file", "design_rule", "none"],
+        default="from_file",
+        help="the track's cant: the file's (default), the design rule's at --design-speed-kmh, "
+        "or none",
+    )
+    p.add_argument(
+        "--design-speed-kmh",
+        type=float,
+        default=None,
+        metavar="KMH",
+        help="the line's speed in km/h for --cant design_rule",
+    )
+
+
 def _add_vehicle_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--set",
@@ -70,7 +88,7 @@ def _cmd_simulate(args) -> int:
 
     _check_out(args.out)
     params = _params(args.set)
-    track = _irregular_track(args)
+    track = _irregular_track(args, _track_of(args))
     res = simulate(
         track,
         params,
@@ -79,6 +97,7 @@ def _cmd_simulate(args) -> int:
         sloshing_model=args.sloshing_model,
         hold=args.hold,
         ds=args.ds,
+        cant_roll=not args.no_cant_roll,
     )
     out = res
     status = 0
@@ -108,21 +127,40 @@ def _cmd_simulate(args) -> int:
                 "speed_kmh": args.speed_kmh,
                 "cargo": args.cargo,
                 "track": str(args.track),
+                "cant": track.cant_source,
+                "cant_roll": not args.no_cant_roll,
             },
         )
     return status
 
 
-def _irregular_track(args):
-    """The track, with the irregularity of --irregularity attached (or the file name)."""
+def _track_of(args):
+    """The track of --track with the track options (--ds, --line-name, --cant,
+    --design-speed-kmh)."""
+    from railslosh.simulation.setup import as_track
+    from railslosh.track.cant import apply_cant_option
+    from railslosh.track.geometry import DEFAULT_DS
+    from railslosh.track.readers import load_track
+
+    if str(args.track).endswith(".nc"):  # a prepared track
+        return apply_cant_option(as_track(args.track), args.cant, args.design_speed_kmh)
+    return load_track(
+        args.track,
+        ds=DEFAULT_DS if args.ds is None else args.ds,
+        line_name=args.line_name,
+        cant=args.cant,
+        design_speed_kmh=args.design_speed_kmh,
+    )
+
+
+def _irregular_track(args, track):
+    """The track, with the irregularity of --irregularity attached."""
     if not args.irregularity:
-        return args.track
+        return track
     from pathlib import Path
 
     from railslosh.excitation import irregular
-    from railslosh.simulation.setup import as_track
 
-    track = as_track(args.track, args.ds)
     text = args.irregularity
     if Path(text).suffix.lower() == ".csv" or Path(text).exists():
         source = text
@@ -264,6 +302,14 @@ def build_parser() -> argparse.ArgumentParser:
         "--hold", choices=["foh", "zoh"], default="foh", help="input hold of the discretisation"
     )
     p.add_argument("--ds", type=float, default=None, help="station step in m (default 0.5)")
+    add_cant_options(p)
+    p.add_argument("--line-name", default=None, help="GeoJSON: the line to chain (OSM tag name)")
+    p.add_argument(
+        "--no-cant-roll",
+        action="store_true",
+        help="the paper's assumption: the cant tilts gravity but does not roll the car "
+        "(docs/model.md, 'The cant rolls the car')",
+    )
     p.add_argument(
         "--irregularity",
         default=None,

@@ -43,6 +43,9 @@ def register(subparsers) -> None:
         action="store_true",
         help="accept cant on the inner rail of a curve (real reverse-cant data)",
     )
+    from railslosh.cli.main import add_cant_options
+
+    add_cant_options(common)
 
     info = actions.add_parser(
         "info", parents=[common], help="print length, curves, min radius, max cant"
@@ -75,15 +78,34 @@ def _load(args):
         smoothing_length=args.smoothing_length,
         line_name=args.line_name,
         allow_reverse_cant=args.allow_reverse_cant,
+        cant=args.cant,
+        design_speed_kmh=args.design_speed_kmh,
     )
 
 
 def _cant_note(track) -> str:
+    if track.cant_source != "from_file":
+        return ""
     if track.max_cant == 0 and "ttobench" in (track.source + track.description).lower():
         return " (the TTOBench format carries no cant)"
     if track.max_cant == 0 and track.estimated:
         return " (plan-view data carries no cant)"
     return ""
+
+
+def _cant_used(track) -> str:
+    """Which cant the track carries (the option --cant, docs/tracks.md)."""
+    if track.cant_source == "from_file":
+        return "from the file" + (" (none there)" if track.max_cant == 0 else "")
+    if track.cant_source == "none":
+        return "none (--cant none)"
+    from railslosh.track import cant as tc
+
+    return (
+        f"{track.cant_source}: 1.5 v^2/(g R) - {tc.DESIGN_DEFICIENCY * 1e3:g} mm, at most "
+        f"{tc.MAX_DESIGN_CANT * 1e3:g} mm, ramps <= {tc.RAMP_GRADIENT * 1e3:g} mm/m "
+        "(docs/tracks.md)"
+    )
 
 
 def _fmt_radius(r: float) -> str:
@@ -104,6 +126,7 @@ def cmd_info(args) -> int:
         ("curves", f"{track.n_curves} (runs with |curvature| > {CURVE_THRESHOLD:g} 1/m)"),
         ("min radius", _fmt_radius(track.min_radius)),
         ("max cant", f"{track.max_cant:.3f} m" + _cant_note(track)),
+        ("cant", _cant_used(track)),
         ("ds", f"{track.ds:g} m ({track.n_stations} stations)"),
         ("estimated", how),
     ]

@@ -11,6 +11,13 @@ whose ``irregularity`` replaces the study's own ``irregularity`` section for tha
 without ``name`` is named after the file's stem (plus the spectrum and level when it has an
 irregularity of its own, e.g. ``main-line-fra4``).  The name is a folder of the results and
 a wildcard value: letters, digits, ``_ . -``.
+
+A mapping also takes its own track options, which override the study's ``track_options``
+for that track: ``line_name``, ``ds``, ``cant`` (``from_file | design_rule | none``),
+``design_speed_kmh`` (the line's speed for the design rule; km/h), ``smoothing_length``,
+``allow_reverse_cant`` (docs/workflow.md).  They are all checked here, before any job runs:
+a GeoJSON file with several lines needs a ``line_name`` that names one of them, the design
+rule a design speed.
 """
 
 from __future__ import annotations
@@ -26,6 +33,15 @@ TRACK_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 RESERVED_TRACK_NAMES = ("logs",)
 #: the defaults of an irregularity section (the schema's, checked by the tests)
 IRREGULARITY_DEFAULTS = {"band": [3, 150], "seed": 1, "pool": 8}
+#: the track options (the study's ``track_options`` and a mapping's own), as load_track takes
+TRACK_OPTIONS = (
+    "ds",
+    "smoothing_length",
+    "line_name",
+    "allow_reverse_cant",
+    "cant",
+    "design_speed_kmh",
+)
 
 
 def _label(irr: Mapping) -> str:
@@ -35,11 +51,14 @@ def _label(irr: Mapping) -> str:
 
 
 def track_entries(cfg: Mapping) -> list[dict]:
-    """One ``{name, file, irregularity}`` per entry of ``tracks``, in order; ``irregularity``
-    is the entry's own (defaults filled in), the study's, or None for smooth track."""
+    """One ``{name, file, irregularity, options}`` per entry of ``tracks``, in order;
+    ``irregularity`` is the entry's own (defaults filled in), the study's, or None for smooth
+    track; ``options`` the study's ``track_options`` with the entry's own on top."""
     study_irr = cfg.get("irregularity")
+    study_opts = dict(cfg.get("track_options") or {})
     out = []
     for entry in cfg["tracks"]:
+        own = {k: entry[k] for k in TRACK_OPTIONS if isinstance(entry, Mapping) and k in entry}
         if isinstance(entry, Mapping):
             path = str(entry["file"])
             if "irregularity" in entry:
@@ -51,8 +70,15 @@ def track_entries(cfg: Mapping) -> list[dict]:
             name = str(entry.get("name", default))
         else:
             path, irr, name = str(entry), study_irr, Path(str(entry)).stem
-        out.append({"name": name, "file": path, "irregularity": irr})
+        out.append(
+            {"name": name, "file": path, "irregularity": irr, "options": {**study_opts, **own}}
+        )
     return out
+
+
+def track_options(cfg: Mapping) -> dict[str, dict]:
+    """name -> the track options of that track (for load_track)."""
+    return {e["name"]: e["options"] for e in track_entries(cfg)}
 
 
 def track_names(cfg: Mapping) -> dict[str, str]:
@@ -95,15 +121,63 @@ def check_tracks(cfg: Mapping, fail) -> None:
                 "file, or give the entry a name: (tracks: - {file: ..., name: ...})"
             )
         names[name] = path
+        _check_options(cfg, entry, where, fail)
+
+
+def _check_options(cfg: Mapping, entry: dict, where: str, fail) -> None:
+    """A track's options: ds (positive, at most MAX_DS, dividing the segment length), cant
+    and its design speed, and the line of a GeoJSON file."""
+    import math
+
+    from railslosh.errors import TrackError
+
+    opts, path = entry["options"], entry["file"]
+    ds = opts.get("ds", 0.5)
+    if isinstance(ds, bool) or not isinstance(ds, (int, float)) or not (0 < ds < math.inf):
+        fail(f"{where}.ds: {ds!r}; the station step must be a positive number of metres")
+    from railslosh.study.config import MAX_DS  # (config imports this module)
+
+    if ds > MAX_DS:
+        fail(f"{where}.ds = {ds:g} m: the station step must be at most {MAX_DS:g} m")
+    seg = (cfg.get("model") or {}).get("segment_length")
+    if seg is not None:
+        steps = float(seg) / float(ds)
+        if abs(steps - round(steps)) > 1e-9 * max(1.0, steps) or round(steps) < 1:
+            fail(
+                f"{where}.ds = {ds:g} m: model.segment_length = {float(seg):g} m must be a "
+                "whole multiple of it"
+            )
+    from railslosh.track.cant import CANT_OPTIONS, check_design_speed
+
+    cant, speed = opts.get("cant", "from_file"), opts.get("design_speed_kmh")
+    if cant not in CANT_OPTIONS:
+        fail(f"{where}.cant: {cant!r} is not one of: {', '.join(CANT_OPTIONS)}")
+    if cant == "design_rule":
+        try:
+            check_design_speed(speed)
+        except TrackError as exc:
+            fail(f"{where} ({path}): {exc}")
+    elif speed is not None:
+        fail(f"{where}.design_speed_kmh: only used with cant: design_rule (cant is {cant!r})")
+    if Path(path).suffix.lower() == ".geojson" and Path(path).is_file():
+        from railslosh.track.polyline import check_line_choice
+
+        try:
+            check_line_choice(path, opts.get("line_name"))
+        except TrackError as exc:
+            fail(f"{where}: {exc}")
 
 
 def scenario_pairs(cfg: Mapping) -> list[tuple[str, str]]:
-    """(smooth track, irregular scenario) name pairs that run the same file, in order."""
+    """(smooth track, irregular scenario) name pairs that run the same file with the same
+    track options, in order."""
     entries = track_entries(cfg)
-    smooth: dict[str, str] = {}
+
+    def key(e):
+        return (e["file"], tuple(sorted((k, repr(v)) for k, v in e["options"].items())))
+
+    smooth: dict[tuple, str] = {}
     for e in entries:
         if not e["irregularity"]:
-            smooth.setdefault(e["file"], e["name"])
-    return [
-        (smooth[e["file"]], e["name"]) for e in entries if e["irregularity"] and e["file"] in smooth
-    ]
+            smooth.setdefault(key(e), e["name"])
+    return [(smooth[key(e)], e["name"]) for e in entries if e["irregularity"] and key(e) in smooth]

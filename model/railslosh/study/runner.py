@@ -32,6 +32,7 @@ MODEL_DEFAULTS = {
     "references": ["frozen", "damped"],
     "unloading_limit": UNLOADING_LIMIT,
     "lead_in": DEFAULT_LEAD_IN,
+    "cant_roll": True,
 }
 
 
@@ -175,6 +176,7 @@ def _run(
         profile=profile,
         unloading_limit=float(model["unloading_limit"]),
         lead_in=float(model["lead_in"]),
+        cant_roll=bool(model["cant_roll"]),
     )
     unstable = ~res["stable"].values.astype(bool) & ok
     reason[unstable] = "unstable system (roll stiffness below the gravity overturning moment)"

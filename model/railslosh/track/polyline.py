@@ -381,6 +381,10 @@ def _select_line(
     if line_name is None:
         if len(lines) == 1:
             return lines[0].coords, lines[0].name or path.stem, 1
+        names = {f.name for f in lines}
+        if len(names) == 1 and None not in names:  # every way belongs to one line: chain it
+            (only,) = names
+            return chain_ways(lines, only, str(path)), only, len(lines)
         raise TrackError(
             f"{path}: contains {len(lines)} LineStrings; choose one line by its name "
             f"(line_name / --line-name). Names: {name_summary(lines)}"
@@ -391,6 +395,31 @@ def _select_line(
             f"{path}: no LineString has name {line_name!r}. Names: {name_summary(lines)}"
         )
     return chain_ways(ways, line_name, str(path)), line_name, len(ways)
+
+
+def check_line_choice(path, line_name: str | None = None) -> str:
+    """The name of the line a GeoJSON file gives for ``line_name`` (None: the file's only
+    LineString, or the one line all its ways belong to); a TrackError otherwise (the same
+    as reading the track would raise, without chaining or resampling)."""
+    path = Path(path)
+    lines, _ = read_geojson_lines(path)
+    if not lines:
+        raise TrackError(f"{path}: the GeoJSON file contains no LineString (a track needs one)")
+    names = {f.name for f in lines}
+    if line_name is None:
+        if len(lines) == 1:
+            return lines[0].name or path.stem
+        if len(names) == 1 and None not in names:
+            return next(iter(names))
+        raise TrackError(
+            f"{path}: contains {len(lines)} LineStrings of {len(names)} lines; choose one line "
+            f"by its name (line_name / --line-name). Names: {name_summary(lines)}"
+        )
+    if line_name not in names:
+        raise TrackError(
+            f"{path}: no LineString has name {line_name!r}. Names: {name_summary(lines)}"
+        )
+    return line_name
 
 
 def chain_osm_line(path, name: str) -> tuple[np.ndarray, np.ndarray]:
@@ -413,7 +442,8 @@ def load_geojson(
     lines, top = read_geojson_lines(path, top)
     coords, name, n_ways = _select_line(path, lines, line_name)
     x, y = project_lonlat(coords[:, 0], coords[:, 1])
-    what = f"line {line_name!r} ({n_ways} ways chained)" if line_name else f"LineString {name!r}"
+    chained = line_name is not None or n_ways > 1
+    what = f"line {name!r} ({n_ways} ways chained)" if chained else f"LineString {name!r}"
     osm = "openstreetmap" in str(top.get("copyright", "")).lower()
     credit = " (c) OpenStreetMap contributors, ODbL" if osm else ""
     track = track_from_polyline(
