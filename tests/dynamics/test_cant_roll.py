@@ -227,3 +227,25 @@ def test_system_columns_of_the_plane_roll():
     np.testing.assert_allclose(s3.state_shift[0, :, 1], A @ Bp, rtol=1e-12)
     np.testing.assert_array_equal(s3.state_shift[0, :, 2], Bp)
     np.testing.assert_array_equal(s3.B[..., 0], s2.B[..., 0])
+
+
+def test_tank_car_rests_on_the_mean_cant_under_its_wheels():
+    """With the tank-car layout the car body rests on its bogies, which roll with the track
+    under their wheelsets: the cant it feels is the mean at the wheel offsets; the paper
+    layout (one contact point) feels the cant at its station, the same batch as without."""
+    from railslosh.damage.layout import axle_layout
+    from railslosh.simulation.setup import prepare_batch
+
+    trk = _track()
+    off = axle_layout("tank-car").offsets
+    bt = prepare_batch(trk, None, speed_kmh=V_KMH, wheel_offsets=off)
+    felt = bt.excitation.signals[bt.excitation.signal_names.index("cant")]
+    st = trk.station
+    for s0 in (50.0, 60.0, 127.0, 200.0):  # by hand: the ramp's value at s0 + d_j, averaged
+        hand = np.mean([np.interp(s0 + d, KNOTS, [0, 0, CANT, CANT, 0, 0]) for d in off])
+        assert felt[st == s0][0] == pytest.approx(hand, abs=1e-15)
+    assert bt.track.cant is trk.cant  # the track itself (its outputs) keeps its cant
+    one = prepare_batch(trk, None, speed_kmh=V_KMH, wheel_offsets=axle_layout("paper").offsets)
+    np.testing.assert_array_equal(
+        one.excitation.signals, prepare_batch(trk, None, speed_kmh=V_KMH).excitation.signals
+    )

@@ -98,6 +98,7 @@ def _cmd_simulate(args) -> int:
         hold=args.hold,
         ds=args.ds,
         cant_roll=not args.no_cant_roll,
+        wheel_offsets=_offsets(args.layout),
     )
     out = res
     status = 0
@@ -132,6 +133,12 @@ def _cmd_simulate(args) -> int:
             },
         )
     return status
+
+
+def _offsets(layout: str):
+    from railslosh.damage.layout import axle_layout
+
+    return axle_layout(layout).offsets
 
 
 def _track_of(args):

@@ -275,6 +275,7 @@ def stream_measures(
         hold=hold,
         lead_in=lead_in,
         cant_roll=cant_roll,
+        wheel_offsets=layout.offsets,
     )
     trk, system, stable = bt.track, bt.system, bt.stable
     e = np.broadcast_to(check_exponent(exponent), (system.n_runs,)).astype(float)

@@ -35,6 +35,16 @@ def slope(values: np.ndarray, ds: float) -> np.ndarray:
     return np.gradient(v, float(ds))
 
 
+def wheel_average(values, ds: float, offsets) -> np.ndarray:
+    """The mean of a signal linear between stations at s + d_j over the wheel offsets d_j
+    (m; the end value held beyond either end): the cant the car body rests on, whose
+    bogies roll with the track under their wheelsets (docs/model.md, "The cant rolls the
+    car")."""
+    v = np.asarray(values, dtype=float)
+    s = float(ds) * np.arange(v.size)
+    return np.mean([np.interp(s + float(d), s, v) for d in offsets], axis=0)
+
+
 def signals(track) -> dict[str, np.ndarray]:
     u = np.asarray(track.cant, dtype=float)
     return {"cant": u, "cant_slope": slope(u, track.ds)}

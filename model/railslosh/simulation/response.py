@@ -109,6 +109,7 @@ def simulate(
     outputs=ALL_OUTPUTS,
     ds: float | None = None,
     cant_roll: bool = True,
+    wheel_offsets=None,
 ) -> xr.Dataset:
     """Simulate the tank car along ``track``.
 
@@ -120,7 +121,8 @@ def simulate(
     ``station`` (and ``run`` when batched) with the requested ``outputs``.  An unstable
     parameter set raises :class:`ParameterError` for a single run; in a batch it gives NaN
     and ``stable = False``.  ``cant_roll``: the cant rolls the car (default; False: the
-    paper's assumption, docs/model.md "The cant rolls the car").
+    paper's assumption, docs/model.md "The cant rolls the car"); ``wheel_offsets`` (m, an
+    axle layout's): the car rests on the mean cant under its wheels (default: at one point).
     """
     unknown = set(outputs) - set(ALL_OUTPUTS)
     if unknown:
@@ -136,6 +138,7 @@ def simulate(
         sloshing_model=sloshing_model,
         hold=hold,
         cant_roll=cant_roll,
+        wheel_offsets=wheel_offsets,
     )
     p, v_kmh, n_runs, system, stable = bt.p, bt.v_kmh, bt.n_runs, bt.system, bt.stable
     _check_stable(stable, p, n_runs)

@@ -109,6 +109,7 @@ def prepare_batch(
     irregularity=None,
     lead_in: float = DEFAULT_LEAD_IN,
     cant_roll: bool = True,
+    wheel_offsets=None,
 ) -> Batch:
     """Everything the engine needs for N runs on ``track``.  On a track that starts straight
     and level the car starts at rest; on one that starts in a curve it arrives through a
@@ -124,17 +125,27 @@ def prepare_batch(
     ``cant_roll`` (default True): the cant and the cross-level roll the car through the
     plane's roll psi = (u + c) / e (docs/model.md, "The cant rolls the car"); False is the
     paper's assumption (the design cant only as the in-plane gravity -g u / e, the
-    cross-level by psi'' = v^2 c'' / e), the computation of before, unchanged."""
+    cross-level by psi'' = v^2 c'' / e), the computation of before, unchanged.
+    ``wheel_offsets`` (m, the axle layout's): with ``cant_roll`` the car rests on the mean
+    cant under its wheels (:func:`excitation.cant_roll.wheel_average`; the irregularity is
+    averaged when it is made); None or a single point at 0: the cant at the car's station."""
     trk = as_track(track)
     if irregularity is not None:
         trk = irregular.attach(trk, irregular.irregularity_for(trk, irregularity))
-    channels = _channels(trk, channels, cant_roll)
+    felt = trk  # the track as the car feels it
+    if cant_roll and wheel_offsets is not None and np.any(np.asarray(wheel_offsets) != 0):
+        from dataclasses import replace
+
+        from railslosh.excitation.cant_roll import wheel_average
+
+        felt = replace(trk, cant=wheel_average(trk.cant, trk.ds, wheel_offsets))
+    channels = _channels(felt, channels, cant_roll)
     inputs = excitation.inputs_of(channels)
     p, v_kmh, n_runs, system = prepare(params, speed_kmh, cargo, sloshing_model, inputs)
     stable = dynamics.stable_runs(system)
     v = v_kmh * KMH
     disc = dynamics.discretise(system, trk.ds / v, hold)
-    exc = excitation.build(trk, p, v, channels, inputs)
+    exc = excitation.build(felt, p, v, channels, inputs)
     if lead_in > 0:
         x0 = lead_in_state(
             system, disc, exc, np.zeros((system.n_runs, system.n_states)), lead_in, trk.ds

@@ -194,7 +194,16 @@ def _schema_message(error) -> str:
         missing = [k for k in error.validator_value if k not in error.instance]
         return f"{prefix}missing key '{missing[0]}'" if where else f"missing key '{missing[0]}'"
     if v == "enum":
-        allowed = ", ".join(str(x) for x in error.validator_value)
+        values = [str(x) for x in error.validator_value]
+        allowed = ", ".join(values)
+        if len(allowed) > 240:  # a long list (the output quantities): the closest names
+            import difflib
+
+            close = difflib.get_close_matches(str(error.instance), values, n=4, cutoff=0.3)
+            allowed = (
+                f"the {len(values)} allowed values (closest: {', '.join(close) or values[0]}; "
+                "all in workflow/schemas/config.schema.yaml)"
+            )
         return f"{prefix}{error.instance!r} is not one of {allowed}"
     if v == "type":
         types = (

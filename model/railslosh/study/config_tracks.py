@@ -133,14 +133,16 @@ def _check_options(cfg: Mapping, entry: dict, where: str, fail) -> None:
 
     opts, path = entry["options"], entry["file"]
     ds = opts.get("ds", 0.5)
-    if isinstance(ds, bool) or not isinstance(ds, (int, float)) or not (0 < ds < math.inf):
+    if ds == (cfg.get("track_options") or {}).get("ds"):
+        ds = None  # the study's own step: checked with track_options
+    elif isinstance(ds, bool) or not isinstance(ds, (int, float)) or not (0 < ds < math.inf):
         fail(f"{where}.ds: {ds!r}; the station step must be a positive number of metres")
     from railslosh.study.config import MAX_DS  # (config imports this module)
 
-    if ds > MAX_DS:
+    if ds is not None and ds > MAX_DS:
         fail(f"{where}.ds = {ds:g} m: the station step must be at most {MAX_DS:g} m")
     seg = (cfg.get("model") or {}).get("segment_length")
-    if seg is not None:
+    if seg is not None and ds is not None:
         steps = float(seg) / float(ds)
         if abs(steps - round(steps)) > 1e-9 * max(1.0, steps) or round(steps) < 1:
             fail(
