@@ -75,8 +75,12 @@ def batch(cargo, n_runs, speeds, radius, cant, seed=0):
         "fill_level": rng.uniform(0.2, 0.9, n_runs),
         "liquid_damping": rng.uniform(1e3, 1e4, n_runs),
     }
-    bt = prepare_batch(
-        curve_track(radius, cant), params, speed_kmh=np.linspace(*speeds, n_runs), cargo=cargo
+    bt = prepare_batch(  # the one-input system of curvature and cant, extended below
+        curve_track(radius, cant),
+        params,
+        speed_kmh=np.linspace(*speeds, n_runs),
+        cargo=cargo,
+        cant_roll=False,
     )
     return bt, rng.uniform(1.0, 10.0, n_runs)
 

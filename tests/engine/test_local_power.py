@@ -58,6 +58,7 @@ def batch(n_runs, speeds, irregular, radius=300.0, seed=0):
         params,
         speed_kmh=np.linspace(*speeds, n_runs),
         irregularity=FRA4 if irregular else None,
+        cant_roll=False,  # the paper's formulation: 1 input smooth, 2 irregular (the kernels')
     )
     expo = rng.uniform(1.0, 10.0, n_runs)
     expo[:3] = (3.0, 3.5, 4.0)  # an integer exponent and the typical ones

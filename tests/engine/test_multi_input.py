@@ -38,8 +38,13 @@ def _split(system, exc):
 @pytest.mark.parametrize("hold", ["foh", "zoh"])
 def test_two_channels_add_up_to_one(cargo, hold):
     params = {"fill_level": np.array([0.3, 0.5, 0.8])}
-    bt = prepare_batch(
-        _track(), params, speed_kmh=np.array([40.0, 60.0, 90.0]), cargo=cargo, hold=hold
+    bt = prepare_batch(  # the lateral channel alone (the cant not rolling the car)
+        _track(),
+        params,
+        speed_kmh=np.array([40.0, 60.0, 90.0]),
+        cargo=cargo,
+        hold=hold,
+        cant_roll=False,
     )
     sys2, exc2 = _split(bt.system, bt.excitation)
     assert sys2.n_inputs == 2 and exc2.at(0).shape == (3, 2)
@@ -76,9 +81,11 @@ def test_excitation_of_the_lateral_channel():
         (station, kappa, cant),
         {"contact_arm": np.array([1.4, 1.5])},
         speed_kmh=np.array([36.0, 72.0]),
+        cant_roll=False,
     )
     exc = bt.excitation
-    # curvature and cant alone drive the one-input system (the compiled kernel's)
+    # without the cant's roll (the paper's assumption), curvature and cant alone drive the
+    # one-input system (the compiled kernel's)
     assert exc.inputs == dynamics.DEFAULT_INPUTS == ("lateral_acceleration",)
     assert exc.signal_names == ("curvature", "cant") and bt.system.n_inputs == 1
     v = np.array([10.0, 20.0])
