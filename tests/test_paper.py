@@ -119,9 +119,13 @@ def test_table_has_a_row_for_each_required_quantity(rep):
 
 
 def test_rule_declares_every_figure():
+    """The rule's PNGs are the figure list's, one label each (paper.smk iterates it)."""
+    from railslosh.paper.figure_names import FIGURES, LABELS
+
     smk = (ROOT / "workflow" / "rules" / "paper.smk").read_text()
-    for stem in paper.FIGURES:
-        assert f"{{REPORTS}}/paper/{stem}.png" in smk, stem
+    assert list(LABELS) == list(FIGURES) == list(paper.FIGURES)
+    assert 'f"{REPORTS}/paper/{name}.png"' in smk
+    assert "for name, label in PAPER_LABELS.items()" in smk
 
 
 def test_script_help():

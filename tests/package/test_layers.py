@@ -12,8 +12,10 @@ PKG = ROOT / "model" / "railslosh"
 #: low to high; a module may import its own layer and the layers below it
 LAYERS = [
     {"errors", "constants", "memory"},
-    {"quantities", "io"},
-    {"vehicle", "track"},
+    {"io"},
+    {"track"},
+    {"quantities"},  # the output registry measures runs over a track (cant deficiency)
+    {"vehicle"},
     {"dynamics"},
     {"engine", "excitation"},
     {"simulation"},

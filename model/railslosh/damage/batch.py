@@ -20,6 +20,7 @@ import numpy as np
 import xarray as xr
 
 from railslosh import dynamics
+from railslosh.constants import KMH
 from railslosh.damage.layout import LAYOUTS, AxleLayout, axle_layout, check_exponent
 from railslosh.damage.segments import SegmentPlan
 from railslosh.engine.stream import stream
@@ -65,6 +66,8 @@ def _context(
     static_gain=None,
     fmin_station=None,
     unloading_limit=outputs.UNLOADING_LIMIT,
+    track=None,
+    speed=None,
 ) -> outputs.MeasureContext:
     return outputs.MeasureContext(
         seg,
@@ -76,6 +79,9 @@ def _context(
         fmin_station=fmin_station,
         static_gain=static_gain,
         unloading_limit=unloading_limit,
+        curvature=None if track is None else track.curvature,
+        cant=None if track is None else track.cant,
+        speed=speed,
     )
 
 
@@ -184,6 +190,9 @@ def damage(
     meas = measures(ctx)
     if gain is None:  # a result without the system's quasi-static gain
         meas.pop("overturning_acceleration")
+    for name in ("cant_deficiency_max", "cant_deficiency_share", "cant_excess_max"):
+        meas.pop(name)  # a force history does not carry the track's curvature and cant
+    meas.pop("cant_excess_share")
     invalidate_lift_off(meas)
     out = _to_dataset(meas, plan, batched, rails)
     out.attrs["damage_exponent"] = float(e[0]) if np.all(e == e[0]) else "per run"
@@ -251,6 +260,7 @@ def stream_measures(
     unloading_limit=outputs.UNLOADING_LIMIT,
     lead_in=DEFAULT_LEAD_IN,
     lazy: bool = False,
+    cant_roll: bool = True,
 ):
     """Streaming simulation + damage for one cargo:
     (measures dict, stable (N,), plan, p, v_kmh, n_runs).
@@ -264,6 +274,8 @@ def stream_measures(
         sloshing_model=sloshing_model,
         hold=hold,
         lead_in=lead_in,
+        cant_roll=cant_roll,
+        wheel_offsets=layout.offsets,
     )
     trk, system, stable = bt.track, bt.system, bt.stable
     e = np.broadcast_to(check_exponent(exponent), (system.n_runs,)).astype(float)
@@ -292,6 +304,8 @@ def stream_measures(
         W=system.total_weight,
         static_gain=dynamics.static_gain(system),
         unloading_limit=unloading_limit,
+        track=trk,
+        speed=bt.v_kmh * KMH,
     )
     if lazy:
         return _LazyMeasures(ctx, stable), stable, plan, bt.p, bt.v_kmh, bt.n_runs
@@ -316,6 +330,7 @@ def damage_batch(
     profile: bool = True,
     unloading_limit: float = outputs.UNLOADING_LIMIT,
     lead_in: float = DEFAULT_LEAD_IN,
+    cant_roll: bool = True,
 ) -> xr.Dataset:
     """Streaming damage study of N runs: measures of the sloshing cargo, and
     ``sloshing_effect_<ref>`` and ``peak_increment_<ref>`` (percent) against each
@@ -334,6 +349,7 @@ def damage_batch(
         backend=backend,
         unloading_limit=unloading_limit,
         lead_in=lead_in,
+        cant_roll=cant_roll,
     )
     trk = as_track(track)
     meas, stable, plan, p, v_kmh, n_runs = stream_measures(trk, params, cargo="sloshing", **kw)
@@ -377,6 +393,7 @@ def damage_batch(
             "references": list(references),
             "unloading_limit": unloading_limit,
             "lead_in": lead_in,
+            "cant_roll": int(bool(cant_roll)),
         }
     )
     return out
