@@ -24,17 +24,14 @@ if UNTIL_CI:
     include: "workflow/rules/until_ci.smk"
 
 
+# result files that exist but are not whole (truncated, corrupt) are rebuilt
+rebuild_invalid_results(
+    study_targets() + (list(rules.paper.output) if paper_targets() else [])
+)
+
+
 onstart:
-    record_run()
     remove_stale_temporaries()
-
-
-onsuccess:
-    forget_run()
-
-
-onerror:
-    forget_run()
 
 
 # cheap steps run on the submitting node, not as cluster jobs

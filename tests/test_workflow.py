@@ -241,8 +241,9 @@ def test_kill_minus_9_then_a_plain_rerun_gives_identical_results(tiny_study, tmp
 
 def test_a_lock_of_a_running_snakemake_is_kept(tiny_study, tmp_path):
     """Only a lock whose process is gone is stale: while the recorded process runs, the lock
-    files stay (Snakemake then refuses a second run); once it is gone, the next parse removes
-    them and says so."""
+    files stay and a run is refused in one line; once it is gone, the next run removes them
+    and says so.  The record here is the single shared one of earlier versions
+    (.snakemake/railslosh-run.json); the per-run records are tested in tests/test_locks.py."""
     import socket
 
     wd = copy_study(tiny_study, tmp_path / "study")
@@ -252,11 +253,13 @@ def test_a_lock_of_a_running_snakemake_is_kept(tiny_study, tmp_path):
         (locks / f"0.{kind}.lock").write_text(f"{RES}/samples.nc\n")
     record = wd / ".snakemake" / "railslosh-run.json"
     record.write_text(json.dumps({"host": socket.gethostname(), "pid": os.getpid()}))  # alive
-    proc = snakemake(wd, "-n")
-    assert "removed the stale lock" not in proc.stderr
+    proc = snakemake(wd)
+    assert proc.returncode == 1 and "removed the stale lock" not in proc.stderr
+    assert "railslosh: refused: another Snakemake run holds a lock" in proc.stderr
+    assert "Traceback" not in proc.stdout + proc.stderr
     assert len(list(locks.glob("*.lock"))) == 2 and record.exists()
     record.write_text(json.dumps({"host": socket.gethostname(), "pid": 2**22 + 12345}))  # gone
-    proc = snakemake(wd, "-n")
+    proc = snakemake(wd)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "removed the stale lock of an interrupted run" in proc.stderr
     assert not list(locks.glob("*.lock")) and not record.exists()
@@ -276,6 +279,38 @@ def test_corrupt_chunk_is_named_deleted_and_rebuilt(tiny_study, tmp_path):
     assert_same_results(
         tiny_study, wd, [f"{RES}/paper-path/chunks/0001.nc", f"{RES}/paper-path/runs.nc"]
     )
+
+
+def test_truncated_result_files_are_named_and_rebuilt_by_a_plain_rerun(tiny_study, tmp_path):
+    """No job reads segments.geojson, the figures, sobol.csv or the report: a damaged one is
+    found when a plain run starts (one line each) and its job reruns."""
+    from railslosh.io.check import problem
+
+    wd = copy_study(tiny_study, tmp_path / "study")
+    damaged = [
+        f"{RES}/main-line/segments.geojson",
+        f"{RES}/main-line/sobol.csv",
+        "reports/tiny/paper-path-indices.png",
+        "reports/tiny/paper-path-map-damage.svg",
+        "reports/tiny.md",
+    ]
+    for f in damaged:
+        os.truncate(wd / f, (wd / f).stat().st_size // 2)
+    proc = snakemake(wd, "-n")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("railslosh:")]
+    assert len(lines) == len(damaged), lines
+    for f in damaged:
+        assert any(ln.startswith(f"railslosh: {f} is invalid (") for ln in lines), f
+    jobs = planned_jobs(proc)
+    assert jobs["sobol"] == 1 and jobs["field"] == 1 and jobs["figures"] == 2, jobs
+    assert jobs["report"] == 1 and "simulate" not in jobs and "gather" not in jobs, jobs
+    proc = snakemake(wd)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for f in damaged:
+        last = ("## Configuration", "```\n") if f.endswith(".md") else (None, None)
+        assert problem(wd / f, last_section=last[0], ends_with=last[1]) is None, f
+    assert planned_jobs(snakemake(wd, "-n")) == {}
 
 
 def test_a_script_runs_by_hand_through_mock_snakemake(tiny_study, tmp_path):

@@ -1,56 +1,60 @@
-# Recovery after an interrupted run.  Snakemake's lock (.snakemake/locks) outlives a kill -9 or
-# a power loss, and a plain rerun would then stop with a LockException.  Each run records its
-# process (host and PID) while it holds the lock; at the next parse, a record whose process is
-# gone on this host marks the lock as stale, and it is removed (one line says so).  A lock held
-# by a process that still runs, or by another host, is left alone: Snakemake then refuses to
-# start, as it should when two runs would write the same files.
-import json as _json
-import os as _os
-import socket as _socket
-
-RUN_RECORD = Path(".snakemake") / "railslosh-run.json"
+# Locks no other run can take, and recovery after an interrupted run.  Snakemake's lock
+# (.snakemake/locks, or the lock rows of --persistence-backend db) outlives a kill -9 or a
+# power loss, and at the end of a run Snakemake removes every lock of the folder, those of a
+# run still going beside it too.  workflow/scripts/_runlocks.py replaces that lock: each run
+# records its process (host, PID, start time) and the locks it took in
+# .snakemake/railslosh-runs/, removes only its own at its end, clears those of a run whose
+# process is provably gone (one line says so), and refuses, in one line, a run whose files a
+# live run holds.  See "Interrupted runs and runs side by side" in docs/workflow.md.
+import importlib.util as _importlib_util
 
 
-def _alive(pid):
-    try:
-        _os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # another user's process: alive
-        return True
-    return True
+def _load_runlocks():
+    path = Path(workflow.basedir) / "workflow" / "scripts" / "_runlocks.py"
+    spec = _importlib_util.spec_from_file_location("railslosh_runlocks", path)
+    runlocks = _importlib_util.module_from_spec(spec)
+    spec.loader.exec_module(runlocks)
+    return runlocks
 
 
-def clear_stale_lock():
-    if not RUN_RECORD.is_file():
+_load_runlocks().install(NAME)
+
+
+def invalid_results(files):
+    """The result files that exist but are not whole (a truncated GeoJSON, PNG, SVG, CSV or
+    Markdown report, see railslosh.io.check), one line each."""
+    from railslosh.io.check import CHECKED, problem
+
+    study_report = f"{REPORTS}/{NAME}.md"
+    bad = []
+    for path in files:
+        if not str(path).endswith(CHECKED) or not Path(path).is_file():
+            continue
+        last = ("## Configuration", "```\n") if path == study_report else (None, None)
+        why = problem(path, last_section=last[0], ends_with=last[1])
+        if why:
+            sys.stderr.write(f"railslosh: {path} is invalid ({why}); rebuilding it\n")
+            bad.append(str(path))
+    return bad
+
+
+def rebuild_invalid_results(files):
+    """Result files that are not whole rerun the jobs that make them.
+
+    No job reads these files, so unlike a NetCDF input (read_netcdf in _helpers.py) nothing
+    else would notice.  They are added to --forcerun (not deleted: a dry run shows the jobs)
+    when the run starts, in a plain run (no targets but `all`) of the main process.  The DAG
+    settings exist only then, after the Snakefile is read: hence the wrapped execute."""
+    if not workflow.is_main_process:
         return
-    try:
-        rec = _json.loads(RUN_RECORD.read_text())
-        host, pid = rec["host"], int(rec["pid"])
-    except (ValueError, KeyError, TypeError, OSError):
-        return
-    if host != _socket.gethostname() or _alive(pid):
-        return
-    locks = list((Path(".snakemake") / "locks").glob("*.lock"))
-    for f in locks:
-        f.unlink(missing_ok=True)
-    RUN_RECORD.unlink(missing_ok=True)
-    if locks:
-        sys.stderr.write(
-            f"railslosh: removed the stale lock of an interrupted run (process {pid} on "
-            f"{host} is gone); resuming\n"
-        )
+    execute = workflow.execute
 
+    def checked_execute(*args, **kwargs):
+        settings = workflow.dag_settings
+        if settings is not None and set(settings.targets) <= {"all"}:
+            bad = invalid_results(files)
+            if bad:
+                settings.forcerun = frozenset(set(settings.forcerun) | set(bad))
+        return execute(*args, **kwargs)
 
-def record_run():
-    RUN_RECORD.parent.mkdir(exist_ok=True)
-    RUN_RECORD.write_text(
-        _json.dumps({"host": _socket.gethostname(), "pid": _os.getpid()}) + "\n"
-    )
-
-
-def forget_run():
-    RUN_RECORD.unlink(missing_ok=True)
-
-
-clear_stale_lock()
+    workflow.execute = checked_execute
