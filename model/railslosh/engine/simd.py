@@ -32,6 +32,15 @@ def vector_width() -> int:
 
 
 def cpu_has_avx512() -> bool:
-    import llvmlite.binding as llvm  # LLVM's host CPU features include AVX-512F
+    """Whether the CPU numba compiles for has AVX-512F: the host's, unless
+    ``NUMBA_CPU_FEATURES`` names other features (numba then compiles for those; with only
+    ``NUMBA_CPU_NAME`` set it keeps the host's features, so AVX-512 where the host has it)."""
+    from numba.core import config
 
-    return "+avx512f" in llvm.get_host_cpu_features().flatten()
+    if config.CPU_FEATURES is not None:
+        features = config.CPU_FEATURES
+    else:
+        import llvmlite.binding as llvm  # LLVM's host CPU features include AVX-512F
+
+        features = llvm.get_host_cpu_features().flatten()
+    return "+avx512f" in features.split(",")
