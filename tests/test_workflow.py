@@ -32,6 +32,8 @@ from conftest import (
 pytestmark = pytest.mark.slow
 TINY = CONFIGS / "tiny.yaml"
 RES = "results/tiny"
+# the default profile hides Snakemake's block of each job (quiet: rules); these show them
+RULE_BLOCKS = ("--quiet", "host")
 
 
 def _without_provenance(ds):
@@ -446,7 +448,7 @@ def test_raising_n_reuses_every_chunk_and_runs_only_the_new_ones(tiny_study, tmp
     small = design(prob, {"method": "sobol", "n": 16, "seed": 5})
     big = design(prob, {"method": "sobol", "n": 32, "seed": 5})
     np.testing.assert_array_equal(big[: small.shape[0]], small)
-    proc = snakemake(tiny_study, "-n", configfile=write_config(tmp_path, cfg))
+    proc = snakemake(tiny_study, "-n", *RULE_BLOCKS, configfile=write_config(tmp_path, cfg))
     assert proc.returncode == 0, proc.stderr[-3000:]
     jobs = planned_jobs(proc)
     # 96 runs in chunks of 40 were 0000..0002 (0002 was partial); 192 runs are 0000..0004
@@ -500,7 +502,7 @@ def test_svg_copies_only_with_figures_svg(tmp_path):
     for svg in (False, True):
         wd = workdir(tmp_path / str(svg))
         cfg = tiny_config(figures={"svg": svg})
-        proc = snakemake(wd, "-n", configfile=write_config(wd, cfg))
+        proc = snakemake(wd, "-n", *RULE_BLOCKS, configfile=write_config(wd, cfg))
         assert proc.returncode == 0, proc.stderr[-3000:]
         out = proc.stdout + proc.stderr
         assert "paper-path-indices.png" in out

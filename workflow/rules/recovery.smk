@@ -17,7 +17,8 @@ def _load_runlocks():
     return runlocks
 
 
-_load_runlocks().install(NAME)
+RUNLOCKS = _load_runlocks()
+RUNLOCKS.install(NAME)
 
 
 def invalid_results(files):
@@ -43,18 +44,14 @@ def rebuild_invalid_results(files):
 
     No job reads these files, so unlike a NetCDF input (read_netcdf in _helpers.py) nothing
     else would notice.  They are added to --forcerun (not deleted: a dry run shows the jobs)
-    when the run starts, in a plain run (no targets but `all`) of the main process.  The DAG
-    settings exist only then, after the Snakefile is read: hence the wrapped execute."""
+    when the run starts, in a plain run (no targets but `all`) of the main process."""
     if not workflow.is_main_process:
         return
-    execute = workflow.execute
 
-    def checked_execute(*args, **kwargs):
-        settings = workflow.dag_settings
-        if settings is not None and set(settings.targets) <= {"all"}:
+    def force_invalid(settings):
+        if set(settings.targets) <= {"all"}:
             bad = invalid_results(files)
             if bad:
                 settings.forcerun = frozenset(set(settings.forcerun) | set(bad))
-        return execute(*args, **kwargs)
 
-    workflow.execute = checked_execute
+    RUNLOCKS.before_execute(workflow, force_invalid)

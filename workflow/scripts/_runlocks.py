@@ -362,3 +362,17 @@ def install(study: str) -> None:
     PersistenceBase.lock = lock
     PersistenceBase.cleanup_locks = cleanup_locks
     PersistenceBase._railslosh_lock = True
+
+
+def before_execute(workflow, hook) -> None:
+    """Call ``hook(dag_settings)`` as the run (or dry run) starts, after the Snakefile is read:
+    Snakemake sets the DAG settings (targets, --forcerun) only then.  Defined here, in a plain
+    module, so that Snakemake's messages about the run do not name a rule file."""
+    execute = workflow.execute
+
+    def hooked_execute(*args, **kwargs):
+        if workflow.dag_settings is not None:
+            hook(workflow.dag_settings)
+        return execute(*args, **kwargs)
+
+    workflow.execute = hooked_execute
