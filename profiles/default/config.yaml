@@ -18,6 +18,7 @@ show-failed-logs: true
 # Progress: the jobs' own lines (what each job does, "done in 2.1 s", an error in one line)
 # and Snakemake's count of finished jobs ("12 of 40 steps (30%) done"), without Snakemake's
 # block of seven lines per job (rule, output, log, jobid, reason, resources) and the host
-# header.  `snakemake --quiet host` on the command line shows the blocks again (on a
-# cluster, where the jobs' own lines go to the SLURM logs, and for a failed job's details).
+# header.  Under a cluster executor the blocks are shown (the jobs' own lines go to the
+# cluster's logs there; workflow/scripts/_runlocks.py); `snakemake --quiet host` on the
+# command line shows them locally too.
 quiet: [rules, host]

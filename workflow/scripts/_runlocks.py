@@ -373,6 +373,20 @@ def before_execute(workflow, hook) -> None:
     def hooked_execute(*args, **kwargs):
         if workflow.dag_settings is not None:
             hook(workflow.dag_settings)
+        rule_blocks_off_this_machine(workflow, kwargs.get("executor_plugin"))
         return execute(*args, **kwargs)
 
     workflow.execute = hooked_execute
+
+
+def rule_blocks_off_this_machine(workflow, executor_plugin) -> None:
+    """Under a cluster executor, show Snakemake's block of each job even where the profile
+    says ``quiet: rules`` (profiles/default): the jobs' own lines then go to the cluster's
+    logs, and the block of a failed job ("Error in rule ..., log: ...") is the pointer to them.
+    The logger holds the same set of quietness settings, so it is changed in place."""
+    from snakemake.settings.enums import Quietness
+
+    common = getattr(executor_plugin, "common_settings", None)
+    quiet = getattr(workflow.output_settings, "quiet", None)
+    if getattr(common, "non_local_exec", False) and isinstance(quiet, set):
+        quiet.discard(Quietness.RULES)
