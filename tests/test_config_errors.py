@@ -447,6 +447,7 @@ def test_yaml_syntax_error_in_a_configfile(tmp_path):
     assert check.stderr.startswith(f"railslosh: configuration error: {bad}:14:9: YAML syntax error")
 
 
+@pytest.mark.slow  # runs a job
 def test_snakemake_bad_track_file_fails_its_first_job_with_one_line(tmp_path):
     wd = workdir(tmp_path)
     bad = BAD_TRACKS / "zero_radius.yaml"

@@ -6,6 +6,7 @@ from railslosh.engine import backend
 pytestmark = pytest.mark.skipif(not backend.numba_available(), reason="numba not installed")
 
 
+@pytest.mark.slow  # compiles uncached copies of the kernels
 def test_kernel_uses_512_bit_vectors_where_the_cpu_has_them():
     from railslosh.engine import simd
 

@@ -92,7 +92,15 @@ def bins_plan(K, size=23):
 # every compiled shape costs ~2-3 s to compile on a cold numba cache (a fresh clone): one
 # shape per number of inputs, each with another number of signals, and both state sizes;
 # (2, 5) is the irregular track's (lateral + track roll, 5 signals)
-@pytest.mark.parametrize("m, nsig", [(1, 3), (2, 5), (3, 6)])
+# one shape in the fast selection; the others compile a kernel each (seconds): slow
+@pytest.mark.parametrize(
+    "m, nsig",
+    [
+        (1, 3),
+        pytest.param(2, 5, marks=pytest.mark.slow),
+        pytest.param(3, 6, marks=pytest.mark.slow),
+    ],
+)
 @pytest.mark.parametrize("cargo", ["sloshing", "frozen"])  # 4 and 2 states
 def test_numba_and_numpy_agree_for_every_shape(cargo, m, nsig):
     from railslosh.engine import kernels

@@ -72,7 +72,8 @@ def run(bt, expo, plan, **kw):
 
 
 @numba_only
-@pytest.mark.parametrize("layout", ["paper", "tank-car"])
+# the paper layout: a long track, tens of seconds (slow); the tank car the same code, shorter
+@pytest.mark.parametrize("layout", [pytest.param("paper", marks=pytest.mark.slow), "tank-car"])
 @pytest.mark.parametrize("irregular", [False, True], ids=["smooth", "irregular"])
 def test_bins_equal_the_per_station_sums(layout, irregular):
     bt, expo = batch(70, (30.0, 140.0), irregular)  # 2 blocks, the second padded

@@ -35,7 +35,7 @@ def _split(system, exc):
 
 
 @pytest.mark.parametrize("cargo", ["sloshing", "frozen"])
-@pytest.mark.parametrize("hold", ["foh", "zoh"])
+@pytest.mark.parametrize("hold", [pytest.param("foh", marks=pytest.mark.slow), "zoh"])
 def test_two_channels_add_up_to_one(cargo, hold):
     params = {"fill_level": np.array([0.3, 0.5, 0.8])}
     bt = prepare_batch(

@@ -341,6 +341,7 @@ def _cli(*args, cwd):
     )
 
 
+@pytest.mark.slow
 def test_cli_generate_then_psd(tmp_path):
     gen = _cli(
         "generate",
