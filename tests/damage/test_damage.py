@@ -118,6 +118,7 @@ def test_fourth_power_ratio_is_third_to_the_four_thirds():
     assert np.allclose(r4s.values, r3s.values ** (4 / 3), rtol=0.05)
 
 
+@pytest.mark.slow  # the full history of a real track, seconds per layout
 @pytest.mark.parametrize("layout", ["paper", "tank-car"])
 def test_streaming_equals_full_history(layout):
     station, kappa = curve_track()

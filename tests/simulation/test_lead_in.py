@@ -56,6 +56,7 @@ def test_heavily_damped_liquid_does_not_shift_during_the_lead_in():
     assert abs(shift) < 1e-4 * abs(eq_shift)
 
 
+@pytest.mark.slow  # a whole real line (../shared)
 @pytest.mark.skipif(not SGW.exists(), reason="../shared/tracks (St. Gallen-Wil) not present")
 def test_damped_tends_to_the_locked_pendulum_on_st_gallen_wil(monkeypatch):
     """St. Gallen-Wil starts in a curve.  With the lead-in, the damped cargo at 2e11 N m s/rad
