@@ -117,6 +117,17 @@ def test_a_live_pid_with_another_start_time_is_cleared(tmp_path, sleeper, capsys
     assert not list(records.lockdir.iterdir()) and not records.others()
 
 
+def test_a_stale_record_under_this_runs_own_pid_is_cleared(tmp_path, capsys):
+    """A killed run's PID, reused by the next run: its record has the same name as this run's
+    (host.pid) but another start time; it is cleared before this run writes its own."""
+    rec = record(os.getpid())
+    rec["start"] = str(int(rec["start"]) - 1)
+    records = _held(tmp_path / ".snakemake", rec, "0.output.lock", [SAMPLES])
+    runlocks.clear_stale(None, records, record(os.getpid()))
+    assert "another process now" in capsys.readouterr().err
+    assert not list(records.lockdir.iterdir()) and not records.others()
+
+
 def test_a_lock_file_of_the_same_name_but_another_run_is_kept(tmp_path):
     records = _held(tmp_path / ".snakemake", record(dead_pid()), "0.output.lock", [SAMPLES])
     lock = records.lockdir / "0.output.lock"

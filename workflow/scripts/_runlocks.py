@@ -245,7 +245,7 @@ def _say(message: str) -> None:
 
 def clear_stale(persistence, records: Records, me: dict | None = None) -> None:
     """Remove the locks and records of runs whose process is provably gone."""
-    others = records.others(me)
+    others = records.others()  # (this run has no record yet: one of its PID is stale)
     live_keys = set()
     stale = []
     for path, rec in others.items():
@@ -270,7 +270,7 @@ def clear_stale(persistence, records: Records, me: dict | None = None) -> None:
     if rec is not None and (why := gone(rec)) is not None:
         claimed = {
             lock.get("name")
-            for r in records.others(me).values()
+            for r in records.others().values()
             if r.get("backend") != "db"
             for lock in r.get("locks", [])
             if isinstance(lock, dict)
