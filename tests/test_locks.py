@@ -128,6 +128,21 @@ def test_a_stale_record_under_this_runs_own_pid_is_cleared(tmp_path, capsys):
     assert not list(records.lockdir.iterdir()) and not records.others()
 
 
+def test_a_lock_file_a_killed_run_was_about_to_record_is_removed(tmp_path, sleeper):
+    """Killed between writing its lock file and recording it: the record names it as pending;
+    removed unless a live run claims that name."""
+    records = _held(tmp_path / ".snakemake", record(dead_pid()), "0.output.lock", [SAMPLES])
+    rec = next(iter(records.others().values()))
+    (records.lockdir / "0.input.lock").write_text("tracks/paper-path.yaml\n")
+    (records.lockdir / "1.input.lock").write_text("tracks/paper-path.yaml\n")
+    rec["pending"] = ["0.input.lock", "1.input.lock"]
+    records.write(rec)
+    live = record(sleeper.pid, study="other", backend="file", locks=[], pending=["1.input.lock"])
+    records.write(live)
+    runlocks.clear_stale(None, records)
+    assert sorted(p.name for p in records.lockdir.iterdir()) == ["1.input.lock"]
+
+
 def test_a_lock_file_of_the_same_name_but_another_run_is_kept(tmp_path):
     records = _held(tmp_path / ".snakemake", record(dead_pid()), "0.output.lock", [SAMPLES])
     lock = records.lockdir / "0.output.lock"

@@ -187,13 +187,33 @@ class Records:
             keys += [(kind, line.strip()) for line in lines if line.strip()]
         return keys
 
-    def remove_file_locks(self, record: dict) -> int:
+    def remove_file_locks(self, record: dict, claimed=frozenset()) -> int:
+        """Remove the lock files of ``record``: those it took, and those it was about to take
+        (``pending``: a run killed between writing a lock file and its record) unless another
+        record ``claimed`` that name."""
         n = 0
         for lock in record.get("locks", []):
             if self._same(lock):
                 (self.lockdir / lock["name"]).unlink(missing_ok=True)
                 n += 1
+        for name in record.get("pending", []):
+            path = self.lockdir / str(name)
+            if name not in claimed and path.is_file():
+                path.unlink(missing_ok=True)
+                n += 1
         return n
+
+    def names(self, record: dict) -> set:
+        """The lock file names a record took or is about to take."""
+        taken = {lock.get("name") for lock in record.get("locks", []) if isinstance(lock, dict)}
+        return taken | set(record.get("pending", []))
+
+    def next_free(self, kind: str) -> str:
+        """The name Snakemake's file backend gives the next lock file of ``kind``."""
+        i = 0
+        while (self.lockdir / f"{i}.{kind}.lock").exists():
+            i += 1
+        return f"{i}.{kind}.lock"
 
 
 def conflicts(keys, inputs: set[str], outputs: set[str], *, db: bool = False) -> list[str]:
@@ -246,12 +266,14 @@ def _say(message: str) -> None:
 def clear_stale(persistence, records: Records, me: dict | None = None) -> None:
     """Remove the locks and records of runs whose process is provably gone."""
     others = records.others()  # (this run has no record yet: one of its PID is stale)
-    live_keys = set()
+    live_keys, live_names = set(), set()
     stale = []
     for path, rec in others.items():
         why = gone(rec)
         if why is None:
             live_keys.update(records.lock_keys(rec))
+            if rec.get("backend") != "db":
+                live_names |= records.names(rec)
         else:
             stale.append((path, rec, why))
     for path, rec, why in stale:
@@ -260,7 +282,7 @@ def clear_stale(persistence, records: Records, me: dict | None = None) -> None:
             _delete_db_rows(persistence, rows)
             held = len(rows)
         else:
-            held = records.remove_file_locks(rec)
+            held = records.remove_file_locks(rec, claimed=live_names)
         path.unlink(missing_ok=True)
         what = "the stale lock of an interrupted run" if held else "the record of a run"
         _say(f"removed {what} (study '{rec.get('study', '?')}': {why}); resuming")
@@ -331,6 +353,9 @@ def install(study: str) -> None:
         try:
             try:
                 for kind, keys in (("input", inputs), ("output", outputs)):
+                    if keys and me["backend"] == "file":
+                        me["pending"] = [records.next_free(kind)]
+                        records.write(me)
                     self._write_locks(kind, keys)
                     if keys and me["backend"] == "db":
                         taken += [(kind, key) for key in keys]
@@ -338,6 +363,7 @@ def install(study: str) -> None:
                         name = Path(self._lockfile[kind]).name
                         taken.append(records.file_lock(name))
                     me["locks"] = taken
+                    me.pop("pending", None)
                     records.write(me)
             except LockException:  # db: another run took a row first
                 refuse(records, me, set(inputs), set(outputs))
