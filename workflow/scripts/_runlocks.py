@@ -414,5 +414,6 @@ def rule_blocks_off_this_machine(workflow, executor_plugin) -> None:
 
     common = getattr(executor_plugin, "common_settings", None)
     quiet = getattr(workflow.output_settings, "quiet", None)
-    if getattr(common, "non_local_exec", False) and isinstance(quiet, set):
+    profile = {Quietness.RULES, Quietness.HOST}  # the default profile's (not a --quiet given)
+    if getattr(common, "non_local_exec", False) and isinstance(quiet, set) and quiet == profile:
         quiet.discard(Quietness.RULES)
