@@ -178,6 +178,7 @@ def test_both_channels_together_powers_add(cargo):
     assert np.all(np.abs(err) < 0.03)
 
 
+@pytest.mark.slow  # two resolutions of a long realisation each, seconds per case
 @pytest.mark.parametrize("cargo", ["sloshing", "damped"])
 @pytest.mark.parametrize("channel", ["cross_level", "alignment"])
 def test_rms_converges_when_ds_is_halved(cargo, channel):
