@@ -32,6 +32,8 @@ from conftest import (
 pytestmark = pytest.mark.slow
 TINY = CONFIGS / "tiny.yaml"
 RES = "results/tiny"
+# the default profile hides Snakemake's block of each job (quiet: rules); these show them
+RULE_BLOCKS = ("--quiet", "host")
 
 
 def _without_provenance(ds):
@@ -241,8 +243,9 @@ def test_kill_minus_9_then_a_plain_rerun_gives_identical_results(tiny_study, tmp
 
 def test_a_lock_of_a_running_snakemake_is_kept(tiny_study, tmp_path):
     """Only a lock whose process is gone is stale: while the recorded process runs, the lock
-    files stay (Snakemake then refuses a second run); once it is gone, the next parse removes
-    them and says so."""
+    files stay and a run is refused in one line; once it is gone, the next run removes them
+    and says so.  The record here is the single shared one of earlier versions
+    (.snakemake/railslosh-run.json); the per-run records are tested in tests/test_locks.py."""
     import socket
 
     wd = copy_study(tiny_study, tmp_path / "study")
@@ -252,11 +255,13 @@ def test_a_lock_of_a_running_snakemake_is_kept(tiny_study, tmp_path):
         (locks / f"0.{kind}.lock").write_text(f"{RES}/samples.nc\n")
     record = wd / ".snakemake" / "railslosh-run.json"
     record.write_text(json.dumps({"host": socket.gethostname(), "pid": os.getpid()}))  # alive
-    proc = snakemake(wd, "-n")
-    assert "removed the stale lock" not in proc.stderr
+    proc = snakemake(wd)
+    assert proc.returncode == 1 and "removed the stale lock" not in proc.stderr
+    assert "railslosh: refused: another Snakemake run holds a lock" in proc.stderr
+    assert "Traceback" not in proc.stdout + proc.stderr
     assert len(list(locks.glob("*.lock"))) == 2 and record.exists()
     record.write_text(json.dumps({"host": socket.gethostname(), "pid": 2**22 + 12345}))  # gone
-    proc = snakemake(wd, "-n")
+    proc = snakemake(wd)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "removed the stale lock of an interrupted run" in proc.stderr
     assert not list(locks.glob("*.lock")) and not record.exists()
@@ -276,6 +281,38 @@ def test_corrupt_chunk_is_named_deleted_and_rebuilt(tiny_study, tmp_path):
     assert_same_results(
         tiny_study, wd, [f"{RES}/paper-path/chunks/0001.nc", f"{RES}/paper-path/runs.nc"]
     )
+
+
+def test_truncated_result_files_are_named_and_rebuilt_by_a_plain_rerun(tiny_study, tmp_path):
+    """No job reads segments.geojson, the figures, sobol.csv or the report: a damaged one is
+    found when a plain run starts (one line each) and its job reruns."""
+    from railslosh.io.check import problem
+
+    wd = copy_study(tiny_study, tmp_path / "study")
+    damaged = [
+        f"{RES}/main-line/segments.geojson",
+        f"{RES}/main-line/sobol.csv",
+        "reports/tiny/paper-path-indices.png",
+        "reports/tiny/paper-path-map-damage.svg",
+        "reports/tiny.md",
+    ]
+    for f in damaged:
+        os.truncate(wd / f, (wd / f).stat().st_size // 2)
+    proc = snakemake(wd, "-n")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    lines = [ln for ln in proc.stderr.splitlines() if ln.startswith("railslosh:")]
+    assert len(lines) == len(damaged), lines
+    for f in damaged:
+        assert any(ln.startswith(f"railslosh: {f} is invalid (") for ln in lines), f
+    jobs = planned_jobs(proc)
+    assert jobs["sobol"] == 1 and jobs["field"] == 1 and jobs["figures"] == 2, jobs
+    assert jobs["report"] == 1 and "simulate" not in jobs and "gather" not in jobs, jobs
+    proc = snakemake(wd)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for f in damaged:
+        last = ("## Configuration", "```\n") if f.endswith(".md") else (None, None)
+        assert problem(wd / f, last_section=last[0], ends_with=last[1]) is None, f
+    assert planned_jobs(snakemake(wd, "-n")) == {}
 
 
 def test_a_script_runs_by_hand_through_mock_snakemake(tiny_study, tmp_path):
@@ -420,7 +457,7 @@ def test_raising_n_reuses_every_chunk_and_runs_only_the_new_ones(tiny_study, tmp
     small = design(prob, {"method": "sobol", "n": 16, "seed": 5})
     big = design(prob, {"method": "sobol", "n": 32, "seed": 5})
     np.testing.assert_array_equal(big[: small.shape[0]], small)
-    proc = snakemake(tiny_study, "-n", configfile=write_config(tmp_path, cfg))
+    proc = snakemake(tiny_study, "-n", *RULE_BLOCKS, configfile=write_config(tmp_path, cfg))
     assert proc.returncode == 0, proc.stderr[-3000:]
     jobs = planned_jobs(proc)
     # 96 runs in chunks of 40 were 0000..0002 (0002 was partial); 192 runs are 0000..0004
@@ -474,7 +511,7 @@ def test_svg_copies_only_with_figures_svg(tmp_path):
     for svg in (False, True):
         wd = workdir(tmp_path / str(svg))
         cfg = tiny_config(figures={"svg": svg})
-        proc = snakemake(wd, "-n", configfile=write_config(wd, cfg))
+        proc = snakemake(wd, "-n", *RULE_BLOCKS, configfile=write_config(wd, cfg))
         assert proc.returncode == 0, proc.stderr[-3000:]
         out = proc.stdout + proc.stderr
         assert "paper-path-indices.png" in out
