@@ -134,7 +134,9 @@ def test_constant_cross_level_is_cant():
     trk = _track(length=300.0)
     n = trk.n_stations
     canted = Track("c", trk.station, trk.curvature, np.full(n, 0.05), trk.ds)
-    flat = irregular.attach(trk, irregular.from_arrays(np.full(n, 0.05), np.zeros(n), trk.ds))
+    zero = np.zeros(n)  # a constant cross-level of 0.05 m: no curvature of either channel
+    level = irregular.Irregularity(np.full(n, 0.05), zero, zero, zero, trk.ds)
+    flat = irregular.attach(trk, level)
     za = simulate(canted, speed_kmh=60.0)
     zb = simulate(flat, speed_kmh=60.0)  # the attached irregularity is felt by default
     np.testing.assert_allclose(zb["force_right"], za["force_right"], rtol=1e-13)

@@ -5,15 +5,13 @@ By hand: python workflow/scripts/prepare_track.py [--configfile FILE] [track=NAM
 """
 
 import dataclasses
-import json
 import warnings
 
 from _helpers import history, job_name, mock_snakemake
 from railslosh.io.logs import job_log
-from railslosh.io.netcdf import write_netcdf
 from railslosh.track.plausibility import TrackWarning
 from railslosh.track.readers import load_track
-from railslosh.track.store import track_dataset
+from railslosh.track.store import write_track_netcdf
 
 
 def main(snakemake):
@@ -26,13 +24,11 @@ def main(snakemake):
             log.warning("warning: %s", w.message)
         # the study's name of the track (a scenario may run one file with irregularities)
         track = dataclasses.replace(track, name=snakemake.wildcards.track)
-        data = track_dataset(track)
         irr = snakemake.params.irregularity
-        data.attrs["irregularity"] = json.dumps(irr) if irr else "none (smooth design geometry)"
-        write_netcdf(
-            data,
+        write_track_netcdf(
+            track,
             snakemake.output[0],
-            title=f"Track {track.name} resampled at ds = {track.ds:g} m (railslosh)",
+            irregularity=irr,
             config={"track_options": snakemake.params.options, "irregularity": irr},
             history=history(snakemake),
         )

@@ -29,7 +29,7 @@ A system is built for the inputs a batch needs (``inputs``, default the lateral
 acceleration alone), so a curvature-only batch stays a one-input system.  What makes up
 each input is the business of :mod:`railslosh.excitation`.  A new input of the equations is
 one more column of E (the forcing of M q'' + C q' + K q) and of Ga (its direct moment in the
-force output), added in :func:`_columns`.
+force output), added in :func:`second_order`.
 
 All functions are batched over a leading ``run`` axis of length N.  See
 docs/model.md for the derivation and the mapping to the paper's equations.

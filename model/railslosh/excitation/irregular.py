@@ -174,20 +174,6 @@ def _filtered(arrays, ds, offsets):
     return [realisation.wheelbase_average(a, ds, offsets) for a in arrays]
 
 
-def from_arrays(cross_level, alignment, ds: float, *, offsets=None, meta=None) -> Irregularity:
-    """An irregularity from station-grid arrays (m); second derivatives by central
-    differences (:func:`second_derivative`).  ``offsets`` (m) averages the channels over the
-    wheel positions (:func:`realisation.wheelbase_average`; ``None`` or a single contact point
-    at 0: none)."""
-    c = np.asarray(cross_level, dtype=float)
-    y = np.asarray(alignment, dtype=float)
-    s = float(ds) * np.arange(c.size)
-    arrays = _filtered([c, y, second_derivative(s, c), second_derivative(s, y)], ds, offsets)
-    info = dict(meta or {})
-    info.setdefault("wheel_offsets", None if _no_filter(offsets) else list(map(float, offsets)))
-    return Irregularity(*arrays, ds, "finite differences", info)
-
-
 def _spec(spec: Mapping):
     if not isinstance(spec, Mapping):
         raise ParameterError(

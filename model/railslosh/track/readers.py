@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from railslosh.errors import TrackError
+from railslosh.io.atomic import atomic_write_text
 from railslosh.io.csvtable import separator_problem, split_table
 from railslosh.track.elements import (
     _ELEMENT_KEYS,
@@ -392,12 +393,6 @@ def write_track_csv(track: Track, path, *, converted_from: str | None = None) ->
             track.station.tolist(), track.curvature.tolist(), track.cant.tolist(), strict=True
         )
     )
-    atomic_write_text(path, "\n".join(lines) + "\n" + body + "\n")
+    # a missing folder: OutputError naming it (the caller chose the file, not its folder)
+    atomic_write_text(path, "\n".join(lines) + "\n" + body + "\n", make_parents=False)
     return path
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write via a temporary file in the same directory and ``os.replace``."""
-    from railslosh.io.atomic import atomic_write_text as _write
-
-    _write(Path(path), text, make_parents=False)  # a missing folder: OutputError naming it

@@ -57,11 +57,21 @@ def _dataset(track: Track) -> xr.Dataset:
     )
 
 
-def write_track_netcdf(track: Track, path) -> None:
+def write_track_netcdf(track: Track, path, *, irregularity=None, **provenance) -> None:
+    """``track.nc``: the track resampled on its grid (and its source polyline), with the
+    irregularity spec it is run with (None: smooth) and ``provenance`` for
+    :func:`railslosh.io.netcdf.write_netcdf` (``config``, ``history``)."""
+    import json
+
+    data = track_dataset(track)
+    data.attrs["irregularity"] = (
+        json.dumps(irregularity) if irregularity else "none (smooth design geometry)"
+    )
     write_netcdf(
-        track_dataset(track),
+        data,
         path,
         title=f"Track {track.name} resampled at ds = {track.ds:g} m (railslosh)",
+        **provenance,
     )
 
 

@@ -77,7 +77,10 @@ def check_seed(seed) -> int:
 
 
 def station_grid(length: float, ds: float) -> np.ndarray:
-    """Stations 0, ds, 2 ds, ... up to ``length`` (the last one within 1e-9 ds of it)."""
+    """The track's grid (:func:`railslosh.track.geometry.station_grid`: 0, ds, 2 ds, ... up
+    to ``length``), checked for a realisation: positive numbers, at most MAX_FFT stations."""
+    from railslosh.track.geometry import station_grid as track_grid
+
     length = _positive(length, "length (m)")
     ds = _positive(ds, "ds (m)")
     if ds > length:
@@ -88,7 +91,7 @@ def station_grid(length: float, ds: float) -> np.ndarray:
             f"{n} stations (length {length:g} m / ds {ds:g} m) is more than {MAX_FFT}; "
             "use a coarser ds or a shorter track"
         )
-    return ds * np.arange(n, dtype=float)
+    return track_grid(length, ds)
 
 
 def fft_length(n_stations: int, ds: float, band=DEFAULT_BAND) -> int:
