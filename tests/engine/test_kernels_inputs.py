@@ -134,7 +134,8 @@ def test_several_inputs_match_history_without_lift_off(cargo):
     np.testing.assert_allclose(fmin[:, 1], (W - z).min(1), rtol=1e-10)
 
 
-def test_shapes_outside_the_kernel_fall_back():
+def test_shapes_outside_the_kernel_fall_back(caplog):
+    """Shapes the compiled kernels do not take run in numpy, and say so in the log."""
     from railslosh.engine import kernels
 
     bt, expo = batch("frozen", 3, (40.0, 80.0), 300.0, 0.05)
@@ -147,5 +148,15 @@ def test_shapes_outside_the_kernel_fall_back():
         with pytest.raises(ValueError):
             kernels.stream(co, exc.signals, np.zeros(exc.n_stations, dtype=np.int64), 1)
         bos, nb = bins_plan(exc.n_stations)
-        out = engine.stream(system, disc, x0, exc, expo, 1.0, bos, nb, backend="numba")
+        caplog.clear()
+        with caplog.at_level("WARNING", logger="railslosh.engine.stream"):
+            out = engine.stream(system, disc, x0, exc, expo, 1.0, bos, nb, backend="numba")
         assert np.isfinite(out[0]).all()
+        (rec,) = [r for r in caplog.records if r.name == "railslosh.engine.stream"]
+        assert f"{m} inputs of {exc.signals.shape[0]} signals" in rec.getMessage()
+    caplog.clear()  # a supported shape: no warning
+    with caplog.at_level("WARNING", logger="railslosh.engine.stream"):
+        system, disc, x0, exc = with_inputs(bt, 2, 3, seed=0)
+        bos, nb = bins_plan(exc.n_stations)
+        engine.stream(system, disc, x0, exc, expo, 1.0, bos, nb, backend="numba")
+    assert not [r for r in caplog.records if r.name == "railslosh.engine.stream"]

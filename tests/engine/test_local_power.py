@@ -127,8 +127,10 @@ def test_power_option_is_checked():
 
 @numba_only
 def test_dependency_hash_is_current():
-    """kernels_local inlines kernels.py, constants.py and localpoly.py, which numba's cache does
-    not see: after changing one of them, set kernels_local.DEPENDS to kernels_local.depends()."""
-    from railslosh.engine import kernels_local
+    """kernels.py inlines lanes.py, llvm.py and constants.py, kernels_local.py those and kernels.py
+    and localpoly.py, which numba's cache does not see: after changing one of them, set the
+    module's DEPENDS to sources.digest(module.INLINES)."""
+    from railslosh.engine import kernels, kernels_local, sources
 
+    assert kernels.DEPENDS == sources.digest(kernels.INLINES)
     assert kernels_local.DEPENDS == kernels_local.depends()

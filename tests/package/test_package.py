@@ -92,8 +92,14 @@ def test_no_import_cycles():
 
 def test_kernels_import_only_leaves():
     """The compiled kernels' numba cache keys on kernels.py alone: what it imports of the
-    package (the constants and the LLVM intrinsics) imports nothing of it."""
-    leaves = ("railslosh.engine.constants", "railslosh.engine.llvm")
+    package (the constants, the LLVM intrinsics, the per-lane recursion and the source hash of
+    its ``DEPENDS``) imports nothing of it."""
+    leaves = (
+        "railslosh.engine.constants",
+        "railslosh.engine.llvm",
+        "railslosh.engine.lanes",
+        "railslosh.engine.sources",
+    )
     deps = _module_level_imports("railslosh.engine.kernels", PKG / "engine" / "kernels.py")
     assert {d for d in deps if not d.startswith(leaves)} == set()
     for leaf in leaves:

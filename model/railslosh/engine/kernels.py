@@ -1,5 +1,6 @@
-"""Compiled (numba) kernels of :func:`railslosh.engine.stream.stream` and :func:`railslosh.engine.stream.power`;
-imported lazily by :mod:`railslosh.engine.stream` (which computes all coefficients, in numpy).
+"""Compiled (numba) kernels of :func:`railslosh.engine.stream.stream` and
+:func:`railslosh.engine.power.power`; imported lazily by :mod:`railslosh.engine.stream` (which
+computes all coefficients, in numpy).
 
 Layout: runs are cut into blocks of ``BLOCK`` lanes; a block's per-run coefficients and
 state live in one structure-of-arrays buffer (row q, lane l at ``q * BLOCK + l``, 20-34 KB,
@@ -23,10 +24,17 @@ The loops ask LLVM for 512-bit vectors (function attribute ``prefer-vector-width
 :func:`_prefer_wide_vectors`; LLVM's default for AVX-512 CPUs is 256 bits, zmm registers make the
 kernel ~1.4x faster here, elsewhere the attribute is harmless).  Neither numba nor llvmlite can
 set a string function attribute publicly, so the request extends llvmlite's attribute set; if
-that fails it warns once, and :func:`railslosh.engine.simd.vector_width` reports from the generated assembly what the
-kernel really uses (tests/engine and the benchmark check it).  Builtin ``min``/``max`` are
-avoided in the loops (calls block vectorisation); ``error_model="numpy"`` removes the
-division-by-zero checks.  :mod:`railslosh.engine.kernels_local` builds on these kernels.
+that fails it warns once, and :func:`railslosh.engine.simd.vector_width` reports from the
+generated assembly what the kernel really uses (tests/engine and the benchmark check it).
+Builtin ``min``/``max`` are avoided in the loops (calls block vectorisation);
+``error_model="numpy"`` removes the division-by-zero checks.
+:mod:`railslosh.engine.kernels_local` builds on these kernels.
+
+Modules: the block buffer's rows and the per-lane recursion steps are in
+:mod:`railslosh.engine.lanes` (inlined here); this module holds the power, the damage sums
+(the power loop, the bins and their targets) and the per-block and parallel kernels.  numba's
+cache keys on this file only: ``DEPENDS`` is the hash of the files it inlines (``INLINES``,
+:mod:`railslosh.engine.sources`).
 """
 
 from __future__ import annotations
@@ -47,23 +55,54 @@ from railslosh.engine.constants import (
     SQRT_HALF_BITS,
     TOP12,
 )
+from railslosh.engine.lanes import (  # noqa: F401 (MAX_INPUTS, SIGNALS, ...: the kernels' API)
+    BLOCK,
+    MAX_INPUTS,
+    R_ACCL,
+    R_ACCR,
+    R_AH,
+    R_AL,
+    R_C,
+    R_DT,
+    R_FL,
+    R_FR,
+    R_G0,
+    R_G1,
+    R_HALF,
+    R_MN,
+    R_MX,
+    R_N,
+    R_W,
+    SIGNALS,
+    STATE_DIMS,
+    _mad,
+    _p_entries,
+    _step2,
+    _step4,
+    _step_u,
+    layout,
+    n_rows,
+)
 from railslosh.engine.llvm import _f2i, _fma, _i2f, _prefer_wide_vectors
+from railslosh.engine.sources import cache_ok
 
-BLOCK = 64  # lanes (runs) per block (32 and 128 measured slower)
+INLINES = ("lanes.py", "llvm.py", "constants.py")
+DEPENDS = "e5e89ba03e0975cf"
+_CACHE = cache_ok(__name__, INLINES, DEPENDS)
+B = BLOCK
 _PAGE = mmap.PAGESIZE
-STATE_DIMS = (2, 4)
 
 C0, C1, C2, C3, C4, C5, C6, C7, C8, C9, C10, C11 = EXP_C
-(Q0, Q1, Q2, Q3, Q4, Q5, Q6, Q7, Q8, Q9, Q10, Q11, Q12, Q13, Q14, Q15, Q16, Q17, Q18,
- Q19) = LOG_P
+(Q0, Q1, Q2, Q3, Q4, Q5, Q6, Q7, Q8, Q9, Q10, Q11, Q12, Q13, Q14, Q15, Q16, Q17, Q18, Q19) = LOG_P
 
 # --- x^n -----------------------------------------------------------------------------
 
 
 @numba.njit(inline="always", error_model="numpy")
 def _pow(x, n, ah, al):
-    """x^n for x >= 0; the algorithm of :func:`railslosh.engine.stream.pow_numpy` (same Estrin trees),
-    branch-free and with short dependency chains (the loops are latency-, not port-bound)."""
+    """x^n for x >= 0; the algorithm of :func:`railslosh.engine.power.pow_numpy` (same Estrin
+    trees), branch-free and with short dependency chains (the loops are latency-, not
+    port-bound)."""
     ix = _f2i(x)
     tmp = ix - SQRT_HALF_BITS
     e = tmp >> 52
@@ -117,49 +156,14 @@ def _pow(x, n, ah, al):
     return q * _i2f(kb << 52)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@numba.njit(cache=_CACHE, error_model="numpy")
 def pow_array(x, n, ah, al, out):
     _prefer_wide_vectors()
     for i in range(x.shape[0]):
         out[i] = _pow(x[i], n[i], ah[i], al[i])
 
 
-# --- stream ----------------------------------------------------------------------------
-B = BLOCK
-# Rows of a block buffer.  Common rows first (the pow rows come in pairs: the same value
-# for the right and the left rail, so that the power loop runs over 2 B contiguous lanes),
-# then the transition matrix and the state, then the rows of more inputs and signals.
-(R_G0, R_G1, R_HALF, R_W, R_DT, R_N, R_N_, R_AH, R_AH_, R_AL, R_AL_,
- R_MX, R_MN, R_FR, R_FL, R_ACCR, R_ACCL) = range(17)
-R_C = 17  # then: P (the entries P[i, j], j <= i + 1, row by row), h[:, 0] (ns), y (ns),
-# Dt[1:], h[:, 1:] (input by input), the gains after g[0, 0], g[0, 1] in (input, signal) order
-MAX_INPUTS = 3
-SIGNALS = range(2, 7)
-
-
-def _p_entries(ns):
-    return [(i, j) for i in range(ns) for j in range(min(i + 2, ns))]
-
-
-@numba.njit(inline="always")
-def layout(ns, m, nsig):
-    """First rows of h[:, 0], y, Dt[1:], h[:, 1:], the other gains; the row count."""
-    h = R_C + ns * (ns + 3) // 2 - 1  # len(_p_entries(ns)) rows of P
-    y = h + ns
-    d = y + ns
-    x = d + m - 1
-    g = x + ns * (m - 1)
-    return h, y, d, x, g, g + m * nsig - 2
-
-
-def n_rows(ns, m=1, nsig=2):
-    return layout.py_func(ns, m, nsig)[-1]
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _mad(a, b, c):
-    """a * b + c, two roundings: the recursion is bit-identical to the numpy fallback."""
-    return a * b + c
+# --- the damage sums and the kernels --------------------------------------------------
 
 
 @numba.njit(inline="always", error_model="numpy")
@@ -168,7 +172,9 @@ def _powers(S):
     _prefer_wide_vectors()
     for j in range(2 * B):
         x = S[R_FR * B + j]
-        S[R_ACCR * B + j] += _pow(x if x > 0.0 else 0.0, S[R_N * B + j], S[R_AH * B + j], S[R_AL * B + j])
+        S[R_ACCR * B + j] += _pow(
+            x if x > 0.0 else 0.0, S[R_N * B + j], S[R_AH * B + j], S[R_AL * B + j]
+        )
 
 
 @numba.njit(inline="always", error_model="numpy")
@@ -199,58 +205,6 @@ def _reduce(bins, tgt, res, r0):
     bins[:] = 0.0
 
 
-@numba.njit(inline="always", error_model="numpy")
-def _set_force(S, l, fr):  # noqa: E741 (lane)
-    """Lane l: right force fr (row FR), left W - fr (row FL), extremes."""
-    mx = S[R_MX * B + l]
-    mn = S[R_MN * B + l]
-    S[R_MX * B + l] = mx if mx > fr else fr
-    S[R_MN * B + l] = mn if mn < fr else fr
-    S[R_FR * B + l] = fr
-    S[R_FL * B + l] = S[R_W * B + l] - fr
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _force(S, l, a, y0):  # noqa: E741 (lane)
-    """Lane l: right force F = y0 + Dt a + W/2 (row FR), left W - F (row FL), extremes."""
-    _set_force(S, l, _mad(S[R_DT * B + l], a, S[R_HALF * B + l]) + y0)
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _step4(S, kap, ct):
-    """One station for the B lanes: forces (rows FR, FL), extremes, state update; 4 states
-    in observer form (F = y0 + Dt a + W/2, P lower Hessenberg + one super-diagonal)."""
-    P, H = R_C, R_C + 13
-    Y = H + 4
-    for l in range(B):  # noqa: E741 (lane)
-        a = S[R_G0 * B + l] * kap + S[R_G1 * B + l] * ct
-        y0 = S[(Y + 0) * B + l]
-        y1 = S[(Y + 1) * B + l]
-        y2 = S[(Y + 2) * B + l]
-        y3 = S[(Y + 3) * B + l]
-        _force(S, l, a, y0)
-        S[(Y + 0) * B + l] = _mad(S[(P + 0) * B + l], y0, _mad(S[(P + 1) * B + l], y1, S[(H + 0) * B + l] * a))
-        S[(Y + 1) * B + l] = _mad(S[(P + 2) * B + l], y0, _mad(S[(P + 3) * B + l], y1, _mad(
-            S[(P + 4) * B + l], y2, S[(H + 1) * B + l] * a)))
-        S[(Y + 2) * B + l] = _mad(S[(P + 5) * B + l], y0, _mad(S[(P + 6) * B + l], y1, _mad(
-            S[(P + 7) * B + l], y2, _mad(S[(P + 8) * B + l], y3, S[(H + 2) * B + l] * a))))
-        S[(Y + 3) * B + l] = _mad(S[(P + 9) * B + l], y0, _mad(S[(P + 10) * B + l], y1, _mad(
-            S[(P + 11) * B + l], y2, _mad(S[(P + 12) * B + l], y3, S[(H + 3) * B + l] * a))))
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _step2(S, kap, ct):
-    P, H = R_C, R_C + 4
-    Y = H + 2
-    for l in range(B):  # noqa: E741 (lane)
-        a = S[R_G0 * B + l] * kap + S[R_G1 * B + l] * ct
-        y0 = S[(Y + 0) * B + l]
-        y1 = S[(Y + 1) * B + l]
-        _force(S, l, a, y0)
-        S[(Y + 0) * B + l] = _mad(S[(P + 0) * B + l], y0, _mad(S[(P + 1) * B + l], y1, S[(H + 0) * B + l] * a))
-        S[(Y + 1) * B + l] = _mad(S[(P + 2) * B + l], y0, _mad(S[(P + 3) * B + l], y1, S[(H + 1) * B + l] * a))
-
-
 @numba.njit(error_model="numpy")
 def _block(S, ns, kappa, cant, bos, bins, r0):
     _prefer_wide_vectors()
@@ -271,7 +225,7 @@ def _block(S, ns, kappa, cant, bos, bins, r0):
         _flush(S, bins, r0, cur)
 
 
-@numba.njit(parallel=True, cache=True, error_model="numpy")
+@numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
 def stream_blocks(buf, ns, kappa, cant, bos, tgt, scratch, res):
     """buf (nblk, n_rows * B): block buffers (updated in place); res (N, 2, n_out) (zeros)
     receives the sums of the bins (bos: the bin of each station, -1 none) into their targets
@@ -283,78 +237,6 @@ def stream_blocks(buf, ns, kappa, cant, bos, tgt, scratch, res):
         _reduce(scratch[t], tgt, res, ib * B)
 
 
-# --- any shape: m inputs of nsig signals, formed in the lane loop ----------------------
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _u(S, l, L, m, nsig, j, s):  # noqa: E741 (lane)
-    """Lane l of input j: g[j, 0] s[0] + g[j, 1] s[1] + ..., left to right (0.0 if j >= m)."""
-    if j >= m:
-        return 0.0
-    r = L[4] + j * nsig - 2  # g[j, c] is row r + c, but g[0, 0], g[0, 1]: rows G0, G1
-    u = S[(R_G0 if j == 0 else r) * B + l] * s[0] + S[(R_G1 if j == 0 else r + 1) * B + l] * s[1]
-    if nsig > 2:
-        u = u + S[(r + 2) * B + l] * s[2]
-    if nsig > 3:
-        u = u + S[(r + 3) * B + l] * s[3]
-    if nsig > 4:
-        u = u + S[(r + 4) * B + l] * s[4]
-    if nsig > 5:
-        u = u + S[(r + 5) * B + l] * s[5]
-    return u
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _hu(S, l, L, ns, m, i, u0, u1, u2):  # noqa: E741 (lane)
-    """h[i, 0] u0, then + h[i, j] u_j (rows L[0] + i, then L[3] + (j - 1) ns + i)."""
-    acc = S[(L[0] + i) * B + l] * u0
-    if m > 1:
-        acc = _mad(S[(L[3] + i) * B + l], u1, acc)
-    if m > 2:
-        acc = _mad(S[(L[3] + ns + i) * B + l], u2, acc)
-    return acc
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _update4(S, l, Y, y0, y1, y2, y3, a0, a1, a2, a3):  # noqa: E741 (lane)
-    """Lane l: y_i = P[i, 0] y0 + (P[i, 1] y1 + (... + a_i)) (rows Y + i), a_i = (h u)_i."""
-    P = R_C
-    S[(Y + 0) * B + l] = _mad(S[(P + 0) * B + l], y0, _mad(S[(P + 1) * B + l], y1, a0))
-    S[(Y + 1) * B + l] = _mad(S[(P + 2) * B + l], y0, _mad(S[(P + 3) * B + l], y1, _mad(
-        S[(P + 4) * B + l], y2, a1)))
-    S[(Y + 2) * B + l] = _mad(S[(P + 5) * B + l], y0, _mad(S[(P + 6) * B + l], y1, _mad(
-        S[(P + 7) * B + l], y2, _mad(S[(P + 8) * B + l], y3, a2))))
-    S[(Y + 3) * B + l] = _mad(S[(P + 9) * B + l], y0, _mad(S[(P + 10) * B + l], y1, _mad(
-        S[(P + 11) * B + l], y2, _mad(S[(P + 12) * B + l], y3, a3))))
-
-
-@numba.njit(inline="always", error_model="numpy")
-def _step_u(S, ns, m, nsig, s):
-    """_step4 / _step2 for m inputs of nsig signals s (ns, m, nsig compile-time constants: the
-    rows are constants and the branches fold); the same operations as the numpy fallback."""
-    L = layout(ns, m, nsig)
-    Y, D = L[1], L[2]
-    for l in range(B):  # noqa: E741 (lane)
-        u0, u1, u2 = _u(S, l, L, m, nsig, 0, s), _u(S, l, L, m, nsig, 1, s), _u(S, l, L, m, nsig, 2, s)
-        y0 = S[(Y + 0) * B + l]
-        y1 = S[(Y + 1) * B + l]
-        fr = _mad(S[R_DT * B + l], u0, S[R_HALF * B + l])
-        if m > 1:
-            fr = _mad(S[D * B + l], u1, fr)
-        if m > 2:
-            fr = _mad(S[(D + 1) * B + l], u2, fr)
-        _set_force(S, l, fr + y0)
-        a0 = _hu(S, l, L, ns, m, 0, u0, u1, u2)
-        a1 = _hu(S, l, L, ns, m, 1, u0, u1, u2)
-        if ns == 4:
-            _update4(S, l, Y, y0, y1, S[(Y + 2) * B + l], S[(Y + 3) * B + l], a0, a1,
-                     _hu(S, l, L, ns, m, 2, u0, u1, u2), _hu(S, l, L, ns, m, 3, u0, u1, u2))
-        else:
-            P = R_C
-            S[(Y + 0) * B + l] = _mad(S[(P + 0) * B + l], y0, _mad(S[(P + 1) * B + l], y1, a0))
-            S[(Y + 1) * B + l] = _mad(S[(P + 2) * B + l], y0, _mad(S[(P + 3) * B + l], y1, a1))
-
-
 @numba.njit(error_model="numpy")
 def _block_u(S, t_ns, t_m, t_nsig, sig, bos, bins, r0):
     """_block for any shape: ns, m, nsig are the dimensions of the (empty) tag arrays."""
@@ -362,8 +244,14 @@ def _block_u(S, t_ns, t_m, t_nsig, sig, bos, bins, r0):
     ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
     cur = -1
     for k in range(sig.shape[1]):
-        s = (sig[0, k], sig[1, k], sig[2, k] if nsig > 2 else 0.0, sig[3, k] if nsig > 3 else 0.0,
-             sig[4, k] if nsig > 4 else 0.0, sig[5, k] if nsig > 5 else 0.0)
+        s = (
+            sig[0, k],
+            sig[1, k],
+            sig[2, k] if nsig > 2 else 0.0,
+            sig[3, k] if nsig > 3 else 0.0,
+            sig[4, k] if nsig > 4 else 0.0,
+            sig[5, k] if nsig > 5 else 0.0,
+        )
         _step_u(S, ns, m, nsig, s)
         b = bos[k]
         if b >= 0:
@@ -376,7 +264,7 @@ def _block_u(S, t_ns, t_m, t_nsig, sig, bos, bins, r0):
         _flush(S, bins, r0, cur)
 
 
-@numba.njit(parallel=True, cache=True, error_model="numpy")
+@numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
 def stream_blocks_u(buf, t_ns, t_m, t_nsig, sig, bos, tgt, scratch, res):
     """stream_blocks for m inputs of the signals sig (n_signals, K); the shape is in the types
     of three empty arrays of ns, m and n_signals dimensions (a parallel loop takes arrays and
@@ -400,19 +288,37 @@ def to_blocks(cols, n):
 
 
 def pack(co, signals, n_bins):
-    """Block buffers of ``co``, signals (n_signals, K), (ns, m, nsig), zero bins (nblk B, 2, n_bins)."""
+    """Block buffers of ``co``, signals (n_signals, K), (ns, m, nsig), zero bins
+    (nblk B, 2, n_bins)."""
     ns, n = co["y0"].shape
     if not supports(co):
         raise ValueError(f"no compiled kernel for {ns} states and gains {co['gains'].shape[:2]}")
     m, nsig, _ = co["gains"].shape
     sig = np.ascontiguousarray(signals, dtype=np.float64)
     g = np.reshape(co["gains"], (m * nsig, n))
-    cols = [g[0], g[1], co["half"], co["W"], co["Dt"][0], co["n"], co["n"], co["ah"],
-            co["ah"], co["al"], co["al"], np.full(n, -np.inf), np.full(n, np.inf)]
+    cols = [
+        g[0],
+        g[1],
+        co["half"],
+        co["W"],
+        co["Dt"][0],
+        co["n"],
+        co["n"],
+        co["ah"],
+        co["ah"],
+        co["al"],
+        co["al"],
+        np.full(n, -np.inf),
+        np.full(n, np.inf),
+    ]
     cols += [np.zeros(n)] * (R_C - len(cols))  # FR, FL, ACCR, ACCL
     cols += [co["P"][i, j] for i, j in _p_entries(ns)]
     cols += [co["h"][i, 0] for i in range(ns)] + [co["y0"][i] for i in range(ns)]
-    cols += [co["Dt"][j] for j in range(1, m)] + [co["h"][i, j] for j in range(1, m) for i in range(ns)] + list(g[2:])
+    cols += (
+        [co["Dt"][j] for j in range(1, m)]
+        + [co["h"][i, j] for j in range(1, m) for i in range(ns)]
+        + list(g[2:])
+    )
     assert len(cols) == n_rows(ns, m, nsig) and sig.shape[0] == nsig
     return to_blocks(cols, n), sig, (ns, m, nsig), zeros_faulted((-(-n // B) * B, 2, n_bins))
 

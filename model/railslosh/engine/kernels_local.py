@@ -19,46 +19,34 @@ track's end):
    (rough irregular track) switches to a power per station for the rest of the track.
 
 numba's cache keys on this file's source only, but the kernels inline code of
-:mod:`~railslosh.engine.kernels`, :mod:`~railslosh.engine.llvm`, :mod:`~railslosh.engine.constants`
-and :mod:`~railslosh.engine.localpoly`: ``DEPENDS`` is the hash of those four files, checked at
-import (caching is switched off, with a warning, when they changed; tests/engine asserts it is
-current -- after a change there, update it, which also renews this file's cache).
+:mod:`~railslosh.engine.kernels`, :mod:`~railslosh.engine.lanes`, :mod:`~railslosh.engine.llvm`,
+:mod:`~railslosh.engine.constants` and :mod:`~railslosh.engine.localpoly`: ``DEPENDS`` is the hash
+of those files (``INLINES``, :mod:`railslosh.engine.sources`), checked at import (caching is
+switched off, with a warning, when they changed; tests/engine asserts it is current -- after a
+change there, update it, which also renews this file's cache).
 """
 
 from __future__ import annotations
-
-import hashlib
-import warnings
-from pathlib import Path
 
 import numba
 import numpy as np
 
 from railslosh.engine import kernels as kk
-from railslosh.engine.kernels import R_AH, R_AL, R_FR, R_N, R_W, _pow, _step2, _step4, _step_u
+from railslosh.engine.kernels import _pow
+from railslosh.engine.lanes import R_AH, R_AL, R_FR, R_N, R_W, _step2, _step4, _step_u
 from railslosh.engine.llvm import _fma, _prefer_wide_vectors
 from railslosh.engine.localpoly import DEGREE, PERIOD, coefficients, radius
+from railslosh.engine.sources import cache_ok, digest
 
-DEPENDS = "cbe656617894a986"
-_HERE = Path(__file__).resolve().parent
+INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "localpoly.py")
+DEPENDS = "ee9ca199c6fee09f"
+_CACHE = cache_ok(__name__, INLINES, DEPENDS)
 
 
 def depends() -> str:
-    """sha256 of the sources the kernels inline (kernels, llvm, constants, localpoly)."""
-    h = hashlib.sha256()
-    for name in ("kernels.py", "llvm.py", "constants.py", "localpoly.py"):
-        h.update((_HERE / name).read_bytes())
-    return h.hexdigest()[:16]
+    """sha256 of the sources the kernels inline (``INLINES``)."""
+    return digest(INLINES)
 
-
-_CACHE = depends() == DEPENDS
-if not _CACHE:
-    warnings.warn(
-        "railslosh.engine.kernels_local: DEPENDS is stale (a source it inlines changed); "
-        "its kernels are compiled without caching",
-        RuntimeWarning,
-        stacklevel=1,
-    )
 
 B = kk.BLOCK
 K = DEGREE

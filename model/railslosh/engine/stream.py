@@ -9,8 +9,11 @@ Two entry points, both over N runs at once on one track grid:
   extremes, so a study's memory is bounded by N x bins, not N x stations.
 
 The inputs of run i at station k are u_ijk = sum_c gains_ijc signals_ck (per-run gains
-times track signals shared by all runs, :mod:`railslosh.excitation`), formed on the fly;
-today one input, the lateral acceleration a = v^2 kappa - (g / e) u.
+times track signals shared by all runs, :mod:`railslosh.excitation`), formed on the fly: the
+lateral acceleration a = v^2 kappa - (g / e) u from curvature and cant, and the inputs of the
+track irregularities where a study has them (any number of inputs and signals; the compiled
+kernels take up to 3 inputs of up to 6 signals, other shapes fall back to numpy with a logged
+warning).
 
 ``stream`` has a compiled kernel (numba, :mod:`railslosh.engine.kernels`, for 1-3 inputs and
 2-6 signals) and a pure-numpy fallback that performs the same operations in the same order
@@ -59,6 +62,8 @@ forces become non-finite (an unstable system) gets NaN bins and extremes.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from railslosh.dynamics import Discrete, System
@@ -76,6 +81,7 @@ __all__ = [
     "sum_into_targets",
 ]
 POWERS = ("local", "station")
+log = logging.getLogger(__name__)
 
 
 def _col(D: np.ndarray, j: int) -> np.ndarray:
@@ -255,6 +261,21 @@ def stream(
         bins, fmax, fmin = kernels().stream(co, signals, bin_of_step, n_bins, targets, n_out)
         targets = None  # summed into their targets in the kernel
     else:
+        if numba:
+            ns, m, nsig = co["y0"].shape[0], *co["gains"].shape[:2]
+            log.warning(
+                "engine.stream: no compiled kernel for %d states, %d inputs of %d signals (the "
+                "kernels take %s states, 1-%d inputs of %d-%d signals): %d runs in numpy, "
+                "~250 x slower",
+                ns,
+                m,
+                nsig,
+                "/".join(map(str, kernels().STATE_DIMS)),
+                kernels().MAX_INPUTS,
+                kernels().SIGNALS[0],
+                kernels().SIGNALS[-1],
+                co["n"].size,
+            )
         bins, fmax, fmin = _stream_numpy(co, signals, bin_of_step, n_bins)
     if targets is not None:
         bins = sum_into_targets(bins, targets, n_out)
