@@ -1,7 +1,14 @@
 """Benchmark of the streaming engine against the solvers a user would otherwise use (issue 7).
 
-    .venv/bin/python benchmarks/engine.py            # ~1-2 min on 2 cores; prints a table
-    .venv/bin/python benchmarks/engine.py --quick    # smaller sizes, for a smoke test
+    .venv/bin/python benchmarks/engine.py               # ~3-5 min on 2 cores; prints a table
+    .venv/bin/python benchmarks/engine.py --isa avx2    # the kernels built for AVX2 (haswell)
+    .venv/bin/python benchmarks/engine.py --quick       # smaller sizes, a smoke test (written
+                                                        # to results/engine-quick.json)
+
+``--isa native`` (the default) compiles for the host CPU, ``--isa avx2`` for AVX2 + FMA
+(``NUMBA_CPU_NAME=haswell``, runs on any x86-64 machine with AVX2), ``--isa avx512`` for
+``skylake-avx512`` (an AVX-512 host only); the run goes to the section of that instruction set
+in ``by_isa`` of the JSON (the other sections are kept), and its keys to the top level too.
 
 In one process and on the same inputs -- the bundled track ``tracks/paper-path.yaml`` at
 ds = 0.5 m, Table 1 parameters with ``fill_level``, ``liquid_damping`` and the speed varied
@@ -25,6 +32,8 @@ from __future__ import annotations
 
 import os
 
+from isa_env import ISA_CPUS  # (first: sets numba's target from --isa before numba loads)
+
 # The engine runs its own threads (numba).  OpenBLAS's worker threads keep spinning for
 # ~0.1 s after every BLAS call (the set-up's matrix exponentials), which halves the
 # engine's first call after a set-up on a 2-core machine; one BLAS thread avoids that.
@@ -35,9 +44,11 @@ import datetime as _dt
 import json
 import platform
 import resource
+import subprocess
 import sys
 import time
 import tracemalloc
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -51,11 +62,13 @@ from railslosh.constants import GRAVITY, KMH  # noqa: E402
 from railslosh.damage.batch import SegmentPlan, axle_layout  # noqa: E402
 from railslosh.engine import stream as engine  # noqa: E402
 from railslosh.engine.history import history  # noqa: E402
+from railslosh.engine.isa import target, target_isa  # noqa: E402
 from railslosh.simulation.setup import prepare_batch  # noqa: E402
 from railslosh.track.geometry import track_from_arrays  # noqa: E402
 from railslosh.track.readers import load_track  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "engine.json"
+QUICK_RESULTS = ROOT / "benchmarks" / "results" / "engine-quick.json"  # (not committed)
 LAYOUT = axle_layout("paper")
 SEGMENT = 10.0
 
@@ -221,6 +234,17 @@ def timed(fn, repeat=1):
     return min(ts), float(np.median(ts)), out
 
 
+def interleaved(variants, rounds):
+    """{name: [seconds per call]}: each variant called once per round, in turn."""
+    ts = {k: [] for k in variants}
+    for _ in range(rounds):
+        for k, fn in variants.items():
+            t0 = time.perf_counter()
+            fn()
+            ts[k].append(time.perf_counter() - t0)
+    return ts
+
+
 def traced_peak(fn):
     """(result, peak MiB of Python/numpy allocations during fn, by tracemalloc)."""
     tracemalloc.start()
@@ -326,9 +350,21 @@ def main(argv=None):
     ap.add_argument(
         "--repeat", type=int, default=9, help="repetitions of (c); best and median reported"
     )
-    ap.add_argument("--out", type=Path, default=RESULTS)
+    ap.add_argument(
+        "--isa",
+        choices=("native", *ISA_CPUS),
+        default="native",
+        help="instruction set to compile the kernels for (native: the host's)",
+    )
+    ap.add_argument("--out", type=Path, default=None, help="default results/engine.json")
     args = ap.parse_args(argv)
     quick = args.quick
+    if args.out is None:  # a smoke test does not overwrite the record
+        args.out = QUICK_RESULTS if quick else RESULTS
+    isa, numba_cpu, _ = target()
+    if args.isa == "avx512" and not _host_has("avx512f"):
+        print("--isa avx512: this CPU has no AVX-512 (compile-only checks: tests/engine)")
+        return 2
     t_start = time.perf_counter()
 
     import numba
@@ -355,55 +391,79 @@ def main(argv=None):
     batch = Batch(track, params, speed, expo)
     setup_s = time.perf_counter() - t0
 
-    # (c) the engine, compiled kernel: warm up (compile or load the cache), then time
+    # (c) the engine, compiled kernel, with the damage method of this instruction set
+    # (engine.damage_method, power="auto"); warm up (compile or load the cache) first
+    chosen = engine.damage_method()
     batch.stream("numba")
     (bins_c, fmax_c, fmin_c), mem_c = traced_peak(lambda: batch.stream("numba"))
-    best_c, med_c, _ = timed(lambda: batch.stream("numba"), repeat=2 if quick else args.repeat)
     steps_c = batch.n * K
-    ns_c = best_c / steps_c * 1e9
-    ns_c_med = med_c / steps_c * 1e9
 
-    # (c'') the same runs with track irregularities: 3 inputs of 6 signals (the general kernel),
-    # timed alternately with more calls of (c), for a ratio that the machine's drift spares
+    # (c'') the same runs with track irregularities: 3 inputs of 6 signals (the general kernel);
+    # an FRA class 4 irregular track (2 inputs, 5 signals) for the choice of the damage method
     inp = InputsBatch(batch, 3, 6)
-    inp.stream("numba")
-    ts_i, ts_c = [], [best_c]
-    for _ in range(2 if quick else args.repeat):
-        for fn, ts in ((inp.stream, ts_i), (batch.stream, ts_c)):
-            t0 = time.perf_counter()
-            fn("numba")
-            ts.append(time.perf_counter() - t0)
-    ns_i, ns_i_med = min(ts_i) / steps_c * 1e9, float(np.median(ts_i)) / steps_c * 1e9
-    ratio_i = min(ts_i) / min(ts_c)
-
-    # (c*) what the damage power costs: the same calls with a power per station (the method
-    # before docs/engine.md) and without damage (no counted station: the recursion alone, the
-    # floor); and the share of rail-periods that fell back to a power per station, here and on
-    # an FRA class 4 irregular track (2 inputs, 5 signals)
-    reps = 2 if quick else args.repeat
-    none = np.full(K, -1, dtype=np.int64)
-    variants = {"local": {"power": "local"}, "no_damage": {"bin_of_step": none}}
-    split = {}
-    for name, kw in variants.items():
-        for label, b_ in (("", batch), ("_inputs", inp)):
-            b_.stream("numba", **kw)
-            ts = []
-            for _ in range(reps):
-                t0 = time.perf_counter()
-                b_.stream("numba", **kw)
-                ts.append(time.perf_counter() - t0)
-            split[f"engine_ns_per_sample_step_{name}{label}"] = min(ts) / steps_c * 1e9
-    shares, info = {}, {}
-    for label, b_ in (("smooth", batch), ("inputs", inp)):
-        b_.stream("numba", power="local", info=info)
-        shares[label] = info["fallback"] / info["periods"]
-    method = "station (default); local measured as a variant"
     n_fra = 256 if quick else 1024
     p_f, s_f, e_f = _take(design(n_runs), n_fra)
     fra_irr = {"spectrum": "fra", "class": 4, "band": [3, 150], "seed": 7}
     fra = prepare_batch(track, p_f, speed_kmh=s_f, cargo="sloshing", irregularity=fra_irr)
-    info = {}
     fra_args = (fra.system, fra.disc, fra.x0, fra.excitation, e_f, 1.0 / LAYOUT.n_wheels)
+
+    def fra_stream(power):
+        return engine.stream(
+            *fra_args, batch.bin_of_step, batch.n_bins, backend="numba", power=power
+        )
+
+    # (c*) every variant in turn, once per round (the machine's drift and its neighbours' load
+    # slow all of them alike): both damage methods, and no damage at all (no counted station:
+    # the recursion alone, the floor), for both cases; the FRA track by both methods; and
+    # scipy's lsim on 2 runs (the speed-up measured side by side)
+    none = np.full(K, -1, dtype=np.int64)
+    variants = {}
+    for label, b_ in (("", batch), ("_inputs", inp)):
+        variants[f"station{label}"] = partial(b_.stream, "numba", power="station")
+        variants[f"local{label}"] = partial(b_.stream, "numba", power="local")
+        variants[f"no_damage{label}"] = partial(b_.stream, "numba", bin_of_step=none)
+    variants["station_fra4"] = partial(fra_stream, "station")
+    variants["local_fra4"] = partial(fra_stream, "local")
+    n_lsim = 1 if quick else 2
+    variants["lsim"] = partial(lsim_forces, batch, np.arange(n_lsim))
+    steps = {k: steps_c for k in variants}
+    steps.update(station_fra4=n_fra * K, local_fra4=n_fra * K, lsim=n_lsim * K)
+    for fn in variants.values():
+        fn()
+    rounds = 3 if quick else args.repeat
+    ts = interleaved(variants, rounds)
+    ns = {k: np.asarray(t) / steps[k] * 1e9 for k, t in ts.items()}
+    split = {}
+    for k, v in ns.items():
+        if k == "lsim":
+            continue
+        key = "engine_ns_per_sample_step_" + k
+        split[key], split[key + "_median"] = float(v.min()), float(np.median(v))
+    ns_c, ns_c_med = float(ns[chosen].min()), float(np.median(ns[chosen]))
+    ns_i = float(ns[chosen + "_inputs"].min())
+    ns_i_med = float(np.median(ns[chosen + "_inputs"]))
+
+    def per_round(a, b):  # the median over rounds of the ratio of two variants' times
+        return float(np.median(np.asarray(ts[a]) / np.asarray(ts[b])))
+
+    ratio_i = per_round(chosen + "_inputs", chosen)
+    ratios = {
+        "engine_over_no_damage": per_round(chosen, "no_damage"),
+        "engine_over_no_damage_inputs": per_round(chosen + "_inputs", "no_damage_inputs"),
+        "local_over_station": per_round("local", "station"),
+        "local_over_station_inputs": per_round("local_inputs", "station_inputs"),
+        "local_over_station_fra4": per_round("local_fra4", "station_fra4"),
+    }
+    noise = {
+        k: float(np.subtract(*np.percentile(v, [75, 25])) / np.median(v)) for k, v in ns.items()
+    }
+    ns_lsim_rounds = float(np.median(ns["lsim"]))
+    shares, info = {}, {}
+    for label, b_ in (("smooth", batch), ("inputs", inp)):
+        b_.stream("numba", power="local", info=info)
+        shares[label] = info["fallback"] / info["periods"]
+    method = f"{chosen} (power='auto' on {target_isa()}: engine.stream.DAMAGE_METHOD)"
+    info = {}
     engine.stream(
         *fra_args, batch.bin_of_step, batch.n_bins, backend="numba", power="local", info=info
     )
@@ -411,6 +471,8 @@ def main(argv=None):
     from railslosh.engine import simd as _simd
 
     vector_bits, has_avx512 = _simd.vector_width(), _simd.cpu_has_avx512()
+    scalar_conv = _simd.scalar_conversions()
+    compiled_only = {} if has_avx512 else {"avx512": compile_probe("avx512")}
     if has_avx512 and vector_bits < 512:
         print(
             f"WARNING: the CPU has AVX-512 but the kernel uses {vector_bits}-bit vectors "
@@ -454,60 +516,86 @@ def main(argv=None):
         np.max(np.abs(bins_np - bins_c[:n_np]) / np.maximum(np.abs(bins_c[:n_np]), 1e-300))
     )
     ok = err_forces_a < 1e-9
+    bins_st = batch.stream("numba", power="station")[0]  # the per-station reference
+    err_method = float(np.max(np.abs(bins_c - bins_st) / np.maximum(np.abs(bins_st), 1e-300)))
 
     rows = [
-        ("(a) scipy.signal.lsim loop + numpy damage", n_a, ns_a, "measured"),
+        (
+            "(a) scipy.signal.lsim loop + numpy damage",
+            n_lsim,
+            ns_lsim_rounds,
+            f"median of the rounds (alone, {n_a} runs: {ns_a:.0f})",
+        ),
         ("(b) solve_ivp DOP853 rtol 1e-8 + damage", n_b, ns_b, f"extrapolated from {n_b} run(s)"),
         (
-            "(c) engine.stream, numba kernel",
+            f"(c) engine.stream, numba kernel ({chosen})",
             batch.n,
-            ns_c,
-            f"best of {2 if quick else args.repeat}; median {ns_c_med:.2f}",
+            ns_c_med,
+            f"median of {rounds}, best {ns_c:.2f}; noise (IQR/median) {noise[chosen]:.0%}",
         ),
         ("(c') engine.stream, numpy fallback", n_np, ns_np, "measured"),
-        (
-            "    (c) damage power by periods (local)",
-            batch.n,
-            split["engine_ns_per_sample_step_local"],
-            "opt-in, docs/engine.md",
+        *(
+            (
+                f"    (c) {name}",
+                batch.n,
+                split[f"engine_ns_per_sample_step_{key}_median"],
+                f"median; noise {noise[key]:.0%}",
+            )
+            for name, key in (
+                ("a power per station", "station"),
+                ("the damage power by periods (local)", "local"),
+                ("without damage (the recursion)", "no_damage"),
+            )
         ),
         (
-            "    (c) without damage (the recursion)",
-            batch.n,
-            split["engine_ns_per_sample_step_no_damage"],
-            "the floor",
-        ),
-        (
-            "(c'') engine.stream, numba, 3 inputs, 6 sigs",
+            f"(c'') engine.stream, 3 inputs, 6 sigs ({chosen})",
             inp.n,
-            ns_i,
-            f"median {ns_i_med:.2f}; {ratio_i:.2f} x (c), alternated",
+            ns_i_med,
+            f"best {ns_i:.2f}; {ratio_i:.2f} x (c) (median of the rounds' ratios)",
         ),
-        (
-            "    (c'') damage power by periods (local)",
-            inp.n,
-            split["engine_ns_per_sample_step_local_inputs"],
-            "opt-in",
+        *(
+            (
+                f"    (c'') {name}",
+                inp.n,
+                split[f"engine_ns_per_sample_step_{key}_inputs_median"],
+                f"median; noise {noise[key + '_inputs']:.0%}",
+            )
+            for name, key in (
+                ("a power per station", "station"),
+                ("the damage power by periods (local)", "local"),
+                ("without damage (the recursion)", "no_damage"),
+            )
         ),
-        (
-            "    (c'') without damage (the recursion)",
-            inp.n,
-            split["engine_ns_per_sample_step_no_damage_inputs"],
-            "the floor",
+        *(
+            (
+                f"    FRA class 4 track, {name}",
+                n_fra,
+                split[f"engine_ns_per_sample_step_{key}_fra4_median"],
+                f"median; noise {noise[key + '_fra4']:.0%}",
+            )
+            for name, key in (("a power per station", "station"), ("by periods", "local"))
         ),
     ]
     print(f"{'method':44s} {'runs':>6s} {'ns/sample-step':>15s} {'x engine':>10s}  note")
     for name, n, ns, note in rows:
-        print(f"{name:44s} {n:6d} {ns:15.2f} {ns / ns_c:10.1f}  {note}")
+        print(f"{name:44s} {n:6d} {ns:15.2f} {ns / ns_c_med:10.1f}  {note}")
     print(
         f"\ndamage power: {method} (docs/engine.md); with local, rail-periods with a power per "
         "station: " + ", ".join(f"{k} {100 * v:.2f} %" for k, v in shares.items())
     )
     print(
-        f"(c) {batch.n} runs x {K} steps = {steps_c:.3g} sample-steps in {best_c * 1e3:.1f} ms "
-        f"(median {med_c * 1e3:.1f} ms), {threads} threads; set-up (build_system + discretise + "
+        f"(c) {batch.n} runs x {K} steps = {steps_c:.3g} sample-steps in "
+        f"{ns_c * steps_c * 1e-6:.1f} ms (median {ns_c_med * steps_c * 1e-6:.1f} ms), {threads} "
+        "threads; set-up (build_system + discretise + "
         f"equilibrium, not the engine) {setup_s * 1e3:.0f} ms; kernel vectors {vector_bits} bits "
-        f"(CPU {'has' if has_avx512 else 'lacks'} AVX-512)"
+        f"(CPU {'has' if has_avx512 else 'lacks'} AVX-512), built for {isa} ({numba_cpu}); "
+        f"scalar conversions in the kernels {scalar_conv}; damage method {chosen}, its bins "
+        f"vs a power per station {err_method:.1e}"
+    )
+    print(
+        "ratios (median over rounds): "
+        + ", ".join(f"{k} {v:.2f}" for k, v in ratios.items())
+        + f"; lsim vs engine {ns_lsim_rounds / ns_c_med:.0f} x; compiled only: {compiled_only}"
     )
     print(
         f"    peak memory of the call: {mem_c:.1f} MiB (tracemalloc: numpy/Python allocations); "
@@ -596,6 +684,14 @@ def main(argv=None):
     )
 
     result = {
+        "isa": isa,
+        "isa_requested": args.isa,
+        "numba_cpu_name": numba_cpu,
+        "timed_on_this_machine": True,
+        "statistic": (
+            f"engine_ns_per_sample_step* are the best of {rounds} interleaved rounds, *_median "
+            "their median; ratios and speed-ups the median over rounds (of the ratios)"
+        ),
         "engine_ns_per_sample_step": ns_c,
         "engine_ns_per_sample_step_median": ns_c_med,
         "engine_ns_per_sample_step_inputs": ns_i,
@@ -603,6 +699,11 @@ def main(argv=None):
         "engine_inputs_vs_main": ratio_i,
         "inputs_case": {"inputs": inp.m, "signals": inp.nsig, "runs": inp.n},
         **split,
+        **ratios,
+        "noise_iqr_over_median": noise,
+        "rounds": rounds,
+        "damage_method": chosen,
+        "damage_method_table": dict(engine.DAMAGE_METHOD),
         "damage_power_method": method,
         "damage_power_fallback_share": shares,
         "damage_power_fallback_fra4_runs": n_fra,
@@ -612,7 +713,10 @@ def main(argv=None):
         "numpy_ns_per_sample_step": ns_np,
         "numpy_runs": n_np,
         "lsim_runs": n_a,
-        "speedup_vs_lsim": ns_a / ns_c,
+        "lsim_ns_per_sample_step_rounds": ns_lsim_rounds,
+        "lsim_runs_per_round": n_lsim,
+        "speedup_vs_lsim": ns_lsim_rounds / ns_c_med,
+        "speedup_vs_lsim_alone": ns_a / ns_c,
         "speedup_vs_solve_ivp": ns_b / ns_c,
         "speedup_vs_numpy": ns_np / ns_c,
         "cores": cores,
@@ -624,6 +728,8 @@ def main(argv=None):
         "cpu": cpu_model(),
         "fma_probe_g_lane_ops_per_s": rate,
         "kernel_vector_bits": vector_bits,
+        "kernel_scalar_conversions": scalar_conv,
+        "compiled_only": compiled_only,
         "cpu_has_avx512": has_avx512,
         "numba_version": numba.__version__,
         "numpy_version": np.__version__,
@@ -638,6 +744,7 @@ def main(argv=None):
             "solve_ivp_forces": err_forces_b,
             "solve_ivp_bins": err_bins_b,
             "numpy_bins": err_np,
+            "method_vs_station_bins": err_method,
             "lsim_forces_within_1e-9": ok,
         },
         "scaling_runs": scal_runs,
@@ -646,18 +753,58 @@ def main(argv=None):
         "chunk_runs": n_chunk,
         "chunk_s": chunk_s,
         "chunk_over_engine": chunk_s / stages["engine"],
+        "targets": {
+            "engine_over_no_damage <= 1.8": ratios["engine_over_no_damage"] <= 1.8,
+            "speedup_vs_lsim >= 1500": ns_lsim_rounds / ns_c_med >= 1500,
+            "chunk_over_engine <= 1.3": chunk_s / stages["engine"] <= 1.3,
+        },
         "setup_share": setup_share,
         "stage_breakdown": stages,
         "quick": quick,
         "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "wall_s": wall,
     }
+    record = json.loads(args.out.read_text()) if args.out.exists() else {}
+    by_isa = record.setdefault("by_isa", {})
+    if "avx512" not in by_isa and record.get("cpu_has_avx512") and not quick:
+        # the run this format replaced (top-level keys): an AVX-512 Xeon's, kept as its section
+        old = {k: v for k, v in record.items() if k != "by_isa" and not k.startswith("study")}
+        old.update(isa="avx512", timed_on_this_machine=False)
+        by_isa["avx512"] = old
+    for other in by_isa.values():
+        if other is not by_isa.get(isa):
+            other["timed_on_this_machine"] = False
+    by_isa[isa] = result
+    record.update(result)  # the latest full run's keys at the top level, as before
+    result = record
     args.out.parent.mkdir(parents=True, exist_ok=True)
     tmp = args.out.with_suffix(args.out.suffix + ".tmp")
     tmp.write_text(json.dumps(result, indent=2) + "\n")
     os.replace(tmp, args.out)
     print(f"wrote {args.out.relative_to(ROOT) if args.out.is_relative_to(ROOT) else args.out}")
     return 0 if ok else 1
+
+
+def _host_has(feature):
+    import llvmlite.binding as ll
+
+    return f"+{feature}" in ll.get_host_cpu_features().flatten()
+
+
+def compile_probe(isa):
+    """The kernels compiled (not run) for another instruction set, in a subprocess: vector
+    bits and scalar conversions of their assembly (railslosh.engine.simd)."""
+    code = (
+        "import json; from railslosh.engine import isa, simd; "
+        "print(json.dumps({'isa': isa.target_isa(), 'cpu': isa.target()[1], "
+        "'kernel_vector_bits': simd.vector_width(), "
+        "'kernel_scalar_conversions': simd.scalar_conversions()}))"
+    )
+    env = dict(os.environ, NUMBA_CPU_NAME=ISA_CPUS[isa], NUMBA_CPU_FEATURES="")
+    proc = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    if proc.returncode:
+        return {"error": proc.stderr.strip().splitlines()[-1:]}
+    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 def _take(d, n):

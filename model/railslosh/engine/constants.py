@@ -54,3 +54,11 @@ SQRT_HALF_BITS = 0x3FE6A09E667F3BCD  # bits of sqrt(1/2): x = 2^e m with m in [s
 TOP12 = -(1 << 52)  # int64 with the top 12 bits set (0xFFF0000000000000)
 SPLIT = 134217729.0  # 2^27 + 1 (Veltkamp split into 26 + 27 bits)
 SPLIT42 = 2049.0  # 2^11 + 1 (high part with 42 bits)
+# The binary exponent e of x = 2^e m without an int64 -> float64 conversion (AVX2 has no packed
+# one): bits(x) - (SQRT_HALF_BITS - E_OFFSET) has e + 1024 in its top 12 bits (>= 0 for every
+# x >= 0 up to inf, so a logical shift gives it), and with the bits of 2^52 or-ed in, as a float
+# it is 2^52 + e + 1024 exactly: minus E_SHIFT, e.
+E_OFFSET = 1024 << 52
+TWO52_BITS = 0x4330000000000000  # bits of 2^52
+E_SHIFT = 4503599627371520.0  # 2^52 + 1024
+LOW52 = (1 << 52) - 1

@@ -45,16 +45,21 @@ import numba
 import numpy as np
 
 from railslosh.engine.constants import (
+    E_OFFSET,
+    E_SHIFT,
     EXP_C,
     INVLN2,
     K_BIAS,
     LN2_HI,
     LN2_LO,
     LOG_P,
+    LOW52,
     MAGIC,
     SQRT_HALF_BITS,
     TOP12,
+    TWO52_BITS,
 )
+from railslosh.engine.isa import target_isa
 from railslosh.engine.lanes import (  # noqa: F401 (MAX_INPUTS, SIGNALS, ...: the kernels' API)
     BLOCK,
     MAX_INPUTS,
@@ -83,11 +88,11 @@ from railslosh.engine.lanes import (  # noqa: F401 (MAX_INPUTS, SIGNALS, ...: th
     layout,
     n_rows,
 )
-from railslosh.engine.llvm import _f2i, _fma, _i2f, _prefer_wide_vectors
+from railslosh.engine.llvm import _f2i, _fma, _i2f, _lshr, _prefer_wide_vectors
 from railslosh.engine.sources import cache_ok
 
-INLINES = ("lanes.py", "llvm.py", "constants.py")
-DEPENDS = "e5e89ba03e0975cf"
+INLINES = ("lanes.py", "llvm.py", "constants.py", "isa.py")
+DEPENDS = "40f87ce26e6de213"
 _CACHE = cache_ok(__name__, INLINES, DEPENDS)
 B = BLOCK
 _PAGE = mmap.PAGESIZE
@@ -96,6 +101,27 @@ C0, C1, C2, C3, C4, C5, C6, C7, C8, C9, C10, C11 = EXP_C
 (Q0, Q1, Q2, Q3, Q4, Q5, Q6, Q7, Q8, Q9, Q10, Q11, Q12, Q13, Q14, Q15, Q16, Q17, Q18, Q19) = LOG_P
 
 # --- x^n -----------------------------------------------------------------------------
+# The target has packed int64 -> float64 conversions and 64-bit arithmetic shifts (AVX-512 F
+# and DQ); without them (AVX2) the binary exponent is formed by the 2^52 trick of constants.py
+# (the same exact value: the powers are bit-identical on both paths).
+INT64_VECTORS = target_isa() == "avx512"
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _exponent_int64(x):
+    """(e, f) as floats, x = 2^e (1 + f), 1 + f in [sqrt(1/2), sqrt(2)) (x >= 0): an int64
+    arithmetic shift and conversion (packed: vpsraq, vcvtqq2pd on AVX-512 DQ)."""
+    ix = _f2i(x)
+    tmp = ix - SQRT_HALF_BITS
+    return float(tmp >> 52), _i2f(ix - (tmp & TOP12)) - 1.0
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _exponent_2p52(x):
+    """The same exact (e, f) by 64-bit and, or, add, logical shift and a float subtraction, which
+    AVX2 has packed (constants.py: e + 1024 in the top bits, 2^52 + e + 1024 as a float)."""
+    tmp = _f2i(x) - (SQRT_HALF_BITS - E_OFFSET)
+    return _i2f(_lshr(tmp, 52) | TWO52_BITS) - E_SHIFT, _i2f((tmp & LOW52) + SQRT_HALF_BITS) - 1.0
 
 
 @numba.njit(inline="always", error_model="numpy")
@@ -103,11 +129,7 @@ def _pow(x, n, ah, al):
     """x^n for x >= 0; the algorithm of :func:`railslosh.engine.power.pow_numpy` (same Estrin
     trees), branch-free and with short dependency chains (the loops are latency-, not
     port-bound)."""
-    ix = _f2i(x)
-    tmp = ix - SQRT_HALF_BITS
-    e = tmp >> 52
-    f = _i2f(ix - (tmp & TOP12)) - 1.0
-    ef = float(e)
+    ef, f = _exponent_int64(x) if INT64_VECTORS else _exponent_2p52(x)  # (folds: a constant)
     # c = log(1 + f) - f = f^2 P(f)
     f2 = f * f
     a0 = _fma(f, Q1, Q0)

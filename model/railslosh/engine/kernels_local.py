@@ -39,7 +39,7 @@ from railslosh.engine.localpoly import DEGREE, PERIOD, coefficients, radius
 from railslosh.engine.sources import cache_ok, digest
 
 INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "localpoly.py")
-DEPENDS = "ee9ca199c6fee09f"
+DEPENDS = "591d3ab5f360083a"
 _CACHE = cache_ok(__name__, INLINES, DEPENDS)
 
 

@@ -1,5 +1,6 @@
 """LLVM intrinsics of the compiled kernels (:mod:`railslosh.engine.kernels`): float64 <-> int64
-bit casts, a fused multiply-add (llvm.fma, vfmadd) and the request for 512-bit vectors.
+bit casts, a logical right shift of int64 (vpsrlq, which AVX2 has packed, unlike the arithmetic
+one), a fused multiply-add (llvm.fma, vfmadd) and the request for 512-bit vectors.
 
 They act at code generation: numba's cache of a kernel keys on the kernel's own file, so after
 changing this file clear ``model/railslosh/engine/__pycache__/*.nb[ic]`` (the kernels_local
@@ -34,6 +35,17 @@ def _i2f(typingctx, i):
 
     def codegen(context, builder, signature, args):
         return builder.bitcast(args[0], ir.DoubleType())
+
+    return sig, codegen
+
+
+@intrinsic
+def _lshr(typingctx, i, s):
+    """i >> s as unsigned 64 bits (a logical shift: zeros in from the left)."""
+    sig = types.int64(types.int64, types.int64)
+
+    def codegen(context, builder, signature, args):
+        return builder.lshr(args[0], args[1])
 
     return sig, codegen
 

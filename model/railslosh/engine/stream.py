@@ -50,10 +50,11 @@ The streaming formulation (both backends)
 The power x^n (x >= 0, non-integer n per run) is :mod:`railslosh.engine.power`.  A run whose
 forces become non-finite (an unstable system) gets NaN bins and extremes.
 
-5. The compiled path with ``power="local"`` (opt-in; the default is ``"station"``, a power per
-   station: see docs/engine.md for why) sums the powers by periods of up to 16
-   stations: one real power per period and rail and a polynomial in F / F0 - 1 per station,
-   with a proven error bound of 1e-13 relative per term, and a power per station for the
+5. The compiled path with ``power="local"`` (the default, ``"auto"``, chooses per instruction
+   set from a measured table, ``DAMAGE_METHOD``: see docs/engine.md) sums the powers by
+   periods of up to 16 stations: one real power per period and rail and a polynomial in
+   F / F0 - 1 per station, with a proven error bound of 1e-13 relative per term, and a power
+   per station for the
    periods where the bound does not hold, or for whole blocks of runs where too many periods
    fail it (:mod:`railslosh.engine.localpoly`, docs/engine.md);
    the bins agree with the per-station sums (``power="station"``, and the numpy fallback,
@@ -80,7 +81,12 @@ __all__ = [
     "stream_coefficients",
     "sum_into_targets",
 ]
-POWERS = ("local", "station")
+POWERS = ("auto", "local", "station")
+# The compiled kernels' damage method per instruction set, chosen by measurement: the faster of
+# the two on the benchmark's cases, timed interleaved in one process (docs/engine.md, "Which is
+# the default"; benchmarks/results/engine.json, "damage_method").  Both keep the damage within
+# 1e-13 of the per-station sums.
+DAMAGE_METHOD = {"avx512": "station", "avx2": "local", "other": "station"}
 log = logging.getLogger(__name__)
 
 
@@ -207,6 +213,16 @@ def forces(system: System, disc: Discrete, x0, excitation) -> np.ndarray:
     return _stream_numpy(co, excitation.signals, np.full(K, -1, dtype=np.int64), 0, forces=True)[3]
 
 
+def damage_method(isa: str | None = None) -> str:
+    """The damage method ``power="auto"`` uses on the compiled path: ``DAMAGE_METHOD`` of the
+    instruction set the kernels are built for (:func:`railslosh.engine.isa.target_isa`)."""
+    if isa is None:
+        from railslosh.engine.isa import target_isa
+
+        isa = target_isa()
+    return DAMAGE_METHOD.get(isa, "station")
+
+
 def stream(
     system: System,
     disc: Discrete,
@@ -218,7 +234,7 @@ def stream(
     n_bins,
     *,
     backend: str = "auto",
-    power: str = "station",
+    power: str = "auto",
     info: dict | None = None,
     targets=None,
     n_out: int | None = None,
@@ -236,16 +252,19 @@ def stream(
     compiled per-station kernel adds them as it goes (no (N, 2, n_bins) array); the other
     paths sum the bins afterwards.
 
-    ``power``: how the compiled kernel sums the powers, ``"station"`` (a power per station, the
-    default) or ``"local"`` (by periods, item 5 of the module docstring: ~12 % faster on smooth
-    track, slower on rough irregular track, ~15 s more to compile per kernel shape); the numpy
-    fallback always has a power per station.  ``info``, if a dict, receives ``damage_power``
+    ``power``: how the compiled kernel sums the powers, ``"station"`` (a power per station),
+    ``"local"`` (by periods, item 5 of the module docstring: ~15 s more to compile per kernel
+    shape) or ``"auto"`` (the default: the one measured faster on the instruction set the
+    kernels are built for, :func:`damage_method`); the numpy fallback always has a power per
+    station.  ``info``, if a dict, receives ``damage_power``
     (the method used) and, for ``"local"``, ``periods`` (rail-periods of all runs) and
     ``fallback`` (how many of them had a power per station).
     """
     if power not in POWERS:
         raise ValueError(f"power must be one of {POWERS}")
     numba = use_numba(backend)
+    if power == "auto":
+        power = damage_method() if numba else "station"
     signals = np.ascontiguousarray(excitation.signals, dtype=float)
     bin_of_step = np.ascontiguousarray(bin_of_step, dtype=np.int64)
     n_bins = int(n_bins)
