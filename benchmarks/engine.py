@@ -111,7 +111,7 @@ class Batch:
     def n(self):
         return self.system.n_runs
 
-    def stream(self, backend="auto", power="station", info=None, bin_of_step=None):
+    def stream(self, backend="auto", power="auto", info=None, bin_of_step=None):
         """engine.stream on this batch; ``bin_of_step`` all -1 times the recursion alone."""
         bos = self.bin_of_step if bin_of_step is None else bin_of_step
         return engine.stream(

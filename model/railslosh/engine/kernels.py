@@ -360,6 +360,16 @@ def zeros_faulted(shape) -> np.ndarray:
     return z
 
 
+def check_targets(targets, n_bins, n_out):
+    """(targets as C-contiguous int64, n_out): the bins themselves by default, else checked."""
+    if targets is None:
+        targets, n_out = np.arange(n_bins, dtype=np.int64)[:, None], n_bins
+    tgt = np.ascontiguousarray(targets, dtype=np.int64)
+    if tgt.ndim != 2 or tgt.shape[0] != n_bins or (tgt.size and tgt.max() >= n_out):
+        raise ValueError(f"targets must be (n_bins = {n_bins}, n_targets) of outputs < {n_out}")
+    return tgt, int(n_out)
+
+
 def stream(co, signals, bin_of_step, n_bins, targets=None, n_out=None):
     """Sums of max(F, 0)^n (unscaled; a power per station), fmax, fmin on coefficients ``co``
     of :func:`railslosh.engine.stream.stream_coefficients` and track signals (n_signals, K).
@@ -367,11 +377,7 @@ def stream(co, signals, bin_of_step, n_bins, targets=None, n_out=None):
     The stations of bin b (``bin_of_step``) are summed, and the sum is added to each output
     ``targets[b, j] >= 0`` (default: output b, i.e. the bins themselves), in the kernel:
     out (N, 2, n_out)."""
-    if targets is None:
-        targets, n_out = np.arange(n_bins, dtype=np.int64)[:, None], n_bins
-    tgt = np.ascontiguousarray(targets, dtype=np.int64)
-    if tgt.ndim != 2 or tgt.shape[0] != n_bins or (tgt.size and tgt.max() >= n_out):
-        raise ValueError(f"targets must be (n_bins = {n_bins}, n_targets) of outputs < {n_out}")
+    tgt, n_out = check_targets(targets, n_bins, n_out)
     buf, sig, (ns, m, nsig), _ = pack(co, signals, 0)
     n = co["y0"].shape[1]
     scratch = np.zeros((numba.get_num_threads(), B, 2, n_bins))

@@ -39,7 +39,7 @@ from railslosh.engine.localpoly import DEGREE, PERIOD, coefficients, radius
 from railslosh.engine.sources import cache_ok, digest
 
 INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "localpoly.py")
-DEPENDS = "591d3ab5f360083a"
+DEPENDS = "a6a29758b008c7e0"
 _CACHE = cache_ok(__name__, INLINES, DEPENDS)
 
 
@@ -252,18 +252,25 @@ def _last(S, T, F, pb, Bt, r0, fails, X, st):
 
 
 @numba.njit(inline="always", error_model="numpy")
-def _unload(Bt, bins, r0):
-    """bins[r0 + l, rail, b] = the block's bins (rail, bin, lane order: the flushes write
-    contiguous lanes, not one page per run), transposed in tiles of 8 bins (whose rows of Bt
-    stay in L1; element by element, each read missed it: ~1 ns per lane and station); Bt is
-    left zero for the thread's next block."""
-    nb = bins.shape[2]
+def _unload(Bt, tgt, res, r0):
+    """res[r0 + l, rail, t] += the block's bin b for every target t = tgt[b, j] >= 0 of bin b
+    (the segments that bin b feeds, one per wheel; as kernels._reduce, in the same order of b).
+    Bt is in (rail, bin, lane) order (the flushes write contiguous lanes, not one page per
+    run) and read in tiles of 8 bins (whose rows of Bt stay in L1; element by element, each
+    read missed it: ~1 ns per lane and station); Bt is left zero for the thread's next block."""
+    nb = tgt.shape[0]
+    nl = res.shape[0] - r0
+    nl = B if nl > B else nl
     for b0 in range(0, nb, 8):
         b1 = b0 + 8 if b0 + 8 < nb else nb
-        for l in range(B):  # noqa: E741 (lane)
+        for l in range(nl):  # noqa: E741 (lane)
             for rail in range(2):
                 for b in range(b0, b1):
-                    bins[r0 + l, rail, b] = Bt[(2 * b + rail) * B + l]
+                    v = Bt[(2 * b + rail) * B + l]
+                    for j in range(tgt.shape[1]):
+                        t = tgt[b, j]
+                        if t >= 0:
+                            res[r0 + l, rail, t] += v
     for i in range(2 * B * nb):
         Bt[i] = 0.0
 
@@ -294,9 +301,9 @@ def scratch(n_bins):
 
 
 @numba.njit(cache=_CACHE, error_model="numpy")
-def _block(S, T, ns, kappa, cant, bos, bins, fails, r0, fs, js):
+def _block(S, T, ns, kappa, cant, bos, tgt, res, fails, r0, fs, js):
     _prefer_wide_vectors()
-    F, Bt, pb, X, st = _scratch(fs, js, bins.shape[2])
+    F, Bt, pb, X, st = _scratch(fs, js, tgt.shape[0])
     for k in range(kappa.shape[0]):
         if ns == 4:
             _step4(S, kappa[k], cant[k])
@@ -305,21 +312,21 @@ def _block(S, T, ns, kappa, cant, bos, bins, fails, r0, fs, js):
         if bos[k] >= 0:
             _counted(S, T, F, pb, Bt, r0, fails, X, st, bos[k])
     _last(S, T, F, pb, Bt, r0, fails, X, st)
-    _unload(Bt, bins, r0)
+    _unload(Bt, tgt, res, r0)
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
-def stream_blocks(buf, tbuf, ns, kappa, cant, bos, bins, fails, fs, js):
+def stream_blocks(buf, tbuf, ns, kappa, cant, bos, tgt, res, fails, fs, js):
     for ib in numba.prange(buf.shape[0]):
         t = numba.get_thread_id()
-        _block(buf[ib], tbuf[ib], ns, kappa, cant, bos, bins, fails, ib * B, fs[t], js[t])
+        _block(buf[ib], tbuf[ib], ns, kappa, cant, bos, tgt, res, fails, ib * B, fs[t], js[t])
 
 
 @numba.njit(cache=_CACHE, error_model="numpy")
-def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0, fs, js):
+def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, tgt, res, fails, r0, fs, js):
     _prefer_wide_vectors()
     ns, m, nsig = t_ns.ndim, t_m.ndim, t_nsig.ndim
-    F, Bt, pb, X, st = _scratch(fs, js, bins.shape[2])
+    F, Bt, pb, X, st = _scratch(fs, js, tgt.shape[0])
     for k in range(sig.shape[1]):
         s = (
             sig[0, k],
@@ -333,14 +340,16 @@ def _block_u(S, T, t_ns, t_m, t_nsig, sig, bos, bins, fails, r0, fs, js):
         if bos[k] >= 0:
             _counted(S, T, F, pb, Bt, r0, fails, X, st, bos[k])
     _last(S, T, F, pb, Bt, r0, fails, X, st)
-    _unload(Bt, bins, r0)
+    _unload(Bt, tgt, res, r0)
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
-def stream_blocks_u(buf, tbuf, t_ns, t_m, t_nsig, sig, bos, bins, fails, fs, js):
+def stream_blocks_u(buf, tbuf, t_ns, t_m, t_nsig, sig, bos, tgt, res, fails, fs, js):
     for ib in numba.prange(buf.shape[0]):
         t = numba.get_thread_id()
-        _block_u(buf[ib], tbuf[ib], t_ns, t_m, t_nsig, sig, bos, bins, fails, ib * B, fs[t], js[t])
+        _block_u(
+            buf[ib], tbuf[ib], t_ns, t_m, t_nsig, sig, bos, tgt, res, fails, ib * B, fs[t], js[t]
+        )
 
 
 def period_buffers(co):
@@ -353,24 +362,27 @@ def period_buffers(co):
     return kk.to_blocks(cols + [c[:, k] for k in range(K + 1)], n)
 
 
-def stream(co, signals, bin_of_step, n_bins):
-    """As :func:`railslosh.engine.kernels.stream` (bins of max(F, 0)^n, unscaled, fmax, fmin),
-    plus ``fails`` (N,): the (rail, period) pairs per run that got the per-station power."""
-    buf, sig, (ns, m, nsig), bins = kk.pack(co, signals, n_bins)
+def stream(co, signals, bin_of_step, n_bins, targets=None, n_out=None):
+    """As :func:`railslosh.engine.kernels.stream` (sums of max(F, 0)^n, unscaled, into the
+    outputs ``targets`` of each bin, default the bins themselves; fmax, fmin), plus ``fails``
+    (N,): the (rail, period) pairs per run that got the per-station power."""
+    tgt, n_out = kk.check_targets(targets, n_bins, n_out)
+    buf, sig, (ns, m, nsig), _ = kk.pack(co, signals, 0)
+    n = co["y0"].shape[1]
     tbuf = period_buffers(co)
-    fails = np.zeros(bins.shape[0], dtype=np.int64)
+    fails = np.zeros(buf.shape[0] * B, dtype=np.int64)
+    res = kk.zeros_faulted((n, 2, n_out))
     scr = scratch(n_bins)
     old = numba.set_parallel_chunksize(1)  # dynamic scheduling (as kernels.stream)
     try:
         if m == 1 and nsig == 2:
-            stream_blocks(buf, tbuf, ns, sig[0], sig[1], bin_of_step, bins, fails, *scr)
+            stream_blocks(buf, tbuf, ns, sig[0], sig[1], bin_of_step, tgt, res, fails, *scr)
         else:
             tags = (np.empty((0,) * d) for d in (ns, m, nsig))
-            stream_blocks_u(buf, tbuf, *tags, sig, bin_of_step, bins, fails, *scr)
+            stream_blocks_u(buf, tbuf, *tags, sig, bin_of_step, tgt, res, fails, *scr)
     finally:
         numba.set_parallel_chunksize(old)
-    n = co["y0"].shape[1]
-    return bins[:n], *kk.extremes(co, buf), fails[:n]
+    return res, *kk.extremes(co, buf), fails[:n]
 
 
 def n_periods(bin_of_step) -> int:

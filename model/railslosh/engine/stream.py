@@ -271,7 +271,10 @@ def stream(
     co = stream_coefficients(system, disc, x0, excitation, exponent, scale)
     used = "station"
     if numba and kernels().supports(co) and power == "local":
-        bins, fmax, fmin, fails = kernels_local().stream(co, signals, bin_of_step, n_bins)
+        bins, fmax, fmin, fails = kernels_local().stream(
+            co, signals, bin_of_step, n_bins, targets, n_out
+        )
+        targets = None  # summed into their targets in the kernel
         used = "local"
         if info is not None:
             info["periods"] = 2 * co["n"].size * kernels_local().n_periods(bin_of_step)
