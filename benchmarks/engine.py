@@ -753,11 +753,7 @@ def main(argv=None):
         "chunk_runs": n_chunk,
         "chunk_s": chunk_s,
         "chunk_over_engine": chunk_s / stages["engine"],
-        "targets": {
-            "engine_over_no_damage <= 1.8": ratios["engine_over_no_damage"] <= 1.8,
-            "speedup_vs_lsim >= 1500": ns_lsim_rounds / ns_c_med >= 1500,
-            "chunk_over_engine <= 1.3": chunk_s / stages["engine"] <= 1.3,
-        },
+        "issue26_targets": issue26_targets(ratios, ns_lsim_rounds / ns_c_med, chunk_s, stages),
         "setup_share": setup_share,
         "stage_breakdown": stages,
         "quick": quick,
@@ -768,7 +764,11 @@ def main(argv=None):
     by_isa = record.setdefault("by_isa", {})
     if "avx512" not in by_isa and record.get("cpu_has_avx512") and not quick:
         # the run this format replaced (top-level keys): an AVX-512 Xeon's, kept as its section
-        old = {k: v for k, v in record.items() if k != "by_isa" and not k.startswith("study")}
+        old = {
+            k: v
+            for k, v in record.items()
+            if k not in ("by_isa", "targets") and not k.startswith("study")
+        }
         old.update(isa="avx512", timed_on_this_machine=False)
         by_isa["avx512"] = old
     for other in by_isa.values():
@@ -783,6 +783,33 @@ def main(argv=None):
     os.replace(tmp, args.out)
     print(f"wrote {args.out.relative_to(ROOT) if args.out.is_relative_to(ROOT) else args.out}")
     return 0 if ok else 1
+
+
+def issue26_targets(ratios, speedup, chunk_s, stages):
+    """Issue 26's targets with the measured values, and what bounds each where it is missed."""
+    chunk = chunk_s / stages["engine"]
+    return {
+        "engine_over_no_damage": {
+            "value": ratios["engine_over_no_damage"],
+            "target": 1.8,
+            "met": ratios["engine_over_no_damage"] <= 1.8,
+            "bound": "the damage's share of the kernel's lane operations on this vector width "
+            "(docs/engine.md, 'Speed on AVX2')",
+        },
+        "speedup_vs_lsim": {
+            "value": speedup,
+            "target": 1500,
+            "met": speedup >= 1500,
+            "bound": "engine_ns_per_sample_step_median (lsim timed in the same rounds)",
+        },
+        "chunk_over_engine": {
+            "value": chunk,
+            "target": 1.3,
+            "met": chunk <= 1.3,
+            "bound": "the set-up (matrix exponentials, parameters: stage_breakdown['setup']), "
+            "measures and the Dataset",
+        },
+    }
 
 
 def _host_has(feature):
