@@ -92,12 +92,13 @@ def test_no_import_cycles():
 
 def test_kernels_import_only_leaves():
     """The compiled kernels' numba cache keys on kernels.py alone: what it imports of the
-    package (the constants, the LLVM intrinsics, the per-lane recursion and the source hash of
-    its ``DEPENDS``) imports nothing of it."""
+    package (the constants, the LLVM intrinsics, the per-lane recursion, the target's
+    instruction set and the source hash of its ``DEPENDS``) imports nothing of it."""
     leaves = (
         "railslosh.engine.constants",
         "railslosh.engine.llvm",
         "railslosh.engine.lanes",
+        "railslosh.engine.isa",
         "railslosh.engine.sources",
     )
     deps = _module_level_imports("railslosh.engine.kernels", PKG / "engine" / "kernels.py")
