@@ -164,3 +164,27 @@ def test_avx512_build_is_packed(tmp_path):
         "scalar": {"block": 0, "block_u": 0},
         "cvtqq2pd": True,
     }
+
+
+def test_target_isa_from_numba_settings():
+    """The instruction set read from numba's target: explicit features first, else the
+    features LLVM implies for the named CPU."""
+    from railslosh.engine import isa
+
+    assert isa._from_features("+avx,+avx2,+fma,-avx512f,-avx512dq") == "avx2"
+    assert isa._from_features("+avx2,+fma,+avx512f,+avx512dq") == "avx512"
+    assert isa._from_features("+avx2,+fma,+avx512f,-avx512dq") == "avx2"  # no DQ: int64 cvt
+    assert isa._from_features("+sse4.2,-avx2") == "other"
+    assert "haswell" in isa._AVX2_CPUS and "skylake-avx512" in isa._AVX512_CPUS
+    assert isa.target_isa() in isa.ISAS
+
+
+def test_damage_method_table():
+    """power="auto": by periods on AVX2, a power per station on AVX-512 and elsewhere (the
+    measured table of docs/engine.md); the numpy fallback always has a power per station."""
+    from railslosh.engine import stream as engine
+
+    assert engine.damage_method("avx2") == "local"
+    assert engine.damage_method("avx512") == "station"
+    assert engine.damage_method("other") == "station"
+    assert set(engine.DAMAGE_METHOD.values()) <= set(engine.POWERS) - {"auto"}
