@@ -794,7 +794,7 @@ def issue26_targets(ratios, speedup, chunk_s, stages):
             "target": 1.8,
             "met": ratios["engine_over_no_damage"] <= 1.8,
             "bound": "the damage's share of the kernel's lane operations on this vector width "
-            "(docs/engine.md, 'Speed on AVX2')",
+            "(docs/engine.md, 'The power on AVX2 and AVX-512')",
         },
         "speedup_vs_lsim": {
             "value": speedup,
