@@ -1,8 +1,10 @@
 """The power x^n (x >= 0, real n per run) of the engine: exp(n log x) with the
 exponent/mantissa split done on the bits, a polynomial log of the mantissa, the large part
 n e log 2 carried exactly (error-free products) and a polynomial exp on |r| <= log(2)/2, all
-in Estrin form -- plain arithmetic that the compiled kernel vectorises (AVX-512 / AVX2) and
-that the numpy fallback runs step by step.  Relative error < 1e-15 against numpy's ``**``
+in Estrin form -- plain arithmetic that the compiled kernel vectorises (AVX-512 / AVX2: the
+binary exponent by packed integer operations on both, ``kernels._exponent_int64`` and
+``kernels._exponent_2p52``, the same exact value) and that the numpy fallback runs step by
+step.  Relative error < 1e-15 against numpy's ``**``
 for x in [1e2, 1e7], n in [1, 10]; x = 0 gives 0, results below ~2.2e-308 are flushed to 0;
 meant for n >= 1 (the damage exponents).
 """
