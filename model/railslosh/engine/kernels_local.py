@@ -352,11 +352,25 @@ def stream_blocks_u(buf, tbuf, t_ns, t_m, t_nsig, sig, bos, tgt, res, fails, fs,
         )
 
 
+_LAST = {}  # the exponents of the last call -> the period buffers (a chunk's cargoes share them)
+
+
 def period_buffers(co):
-    """(nblk, T_ROWS B) period buffers: the empty range, delta and the coefficients per run."""
-    n = co["y0"].shape[1]
-    delta = radius(co["n"], K)
-    c = coefficients(co["n"], delta, K)
+    """(nblk, T_ROWS B) period buffers: the empty range, delta and the coefficients per run
+    (the same exponents give the same buffers: the last call's are kept, and copied, for the
+    reference cargoes of a chunk)."""
+    e = np.ascontiguousarray(co["n"], dtype=float)
+    key = e.tobytes()
+    if key not in _LAST:
+        _LAST.clear()
+        _LAST[key] = _period_buffers(e)
+    return _LAST[key].copy()
+
+
+def _period_buffers(expo):
+    n = expo.shape[0]
+    delta = radius(expo, K)
+    c = coefficients(expo, delta, K)
     z = np.zeros(n)
     cols = [z, z, delta * (1.0 - 1e-12)] + [z] * (T_C - 3)
     return kk.to_blocks(cols + [c[:, k] for k in range(K + 1)], n)
