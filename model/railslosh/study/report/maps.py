@@ -27,6 +27,7 @@ from railslosh.errors import StudyError
 from railslosh.io.figures import pyplot, save_figure
 from railslosh.study.analysis.geojson import segment_polyline
 from railslosh.study.analysis.hotspots import quantile_name
+from railslosh.study.report.labels import parameter_name
 from railslosh.track.geometry import CURVE_THRESHOLD
 from railslosh.track.planview import as_plan, is_lonlat
 
@@ -47,17 +48,46 @@ def segment_values(stats: xr.Dataset, rail: str, value: str) -> tuple[np.ndarray
     raise StudyError(f"no per-segment value '{value}' in the hot-spot statistics")
 
 
-def _map_axes(plt, s, x, y, crs, title):
-    fig, ax = plt.subplots(figsize=(7.5, 6.0), layout="constrained")
-    ax.plot(x, y, color="0.85", lw=4, zorder=0, solid_capstyle="round")
+#: width of a map figure (in); its height follows the map's aspect within these bounds
+MAP_WIDTH = 8.0
+MAP_HEIGHT = (2.6, 7.5)
+
+
+def _plan_extent(x, y, crs) -> tuple[float, float]:
+    """(width, height) of the plan in metres (lon/lat: at the mean latitude)."""
+    w, h = float(np.ptp(x)), float(np.ptp(y))
     if is_lonlat(crs):
-        ax.set_aspect(1.0 / np.cos(np.deg2rad(np.mean(y))))
-        ax.set_xlabel("longitude [deg]")
-        ax.set_ylabel("latitude [deg]")
-    else:
-        ax.set_aspect("equal")
-        ax.set_xlabel(f"x [m] ({crs})")
-        ax.set_ylabel(f"y [m] ({crs})")
+        w *= np.cos(np.deg2rad(np.mean(y)))
+    return max(w, 1e-9), max(h, 1e-9)
+
+
+def axis_labels(crs) -> tuple[str, str]:
+    """Plan-view axis labels that say what the coordinates are."""
+    if is_lonlat(crs):
+        return "longitude [deg E]", "latitude [deg N] (north up)"
+    if str(crs) == "local":
+        return (
+            "x along the first heading [m] (integrated from the curvature)",
+            "y, to the left of it [m]",
+        )
+    return f"easting [m] ({crs})", f"northing [m] ({crs}, north up)"
+
+
+def _map_axes(plt, s, x, y, crs, title, *, legend_rows: int = 0):
+    """A figure sized to the map's aspect (north up for lon/lat and projected CRSs, equal
+    scales), with the track drawn in light grey; the colour bar or legend goes below."""
+    w, h = _plan_extent(x, y, crs)
+    below = 0.9 + 0.25 * legend_rows
+    height = float(np.clip(MAP_WIDTH * h / w, *MAP_HEIGHT)) + below
+    fig, ax = plt.subplots(figsize=(MAP_WIDTH, height), layout="constrained")
+    ax.plot(x, y, color="0.85", lw=4, zorder=0, solid_capstyle="round")
+    # datalim: a thin map gets room above and below (for the labels), not a thin strip
+    ax.set_aspect(
+        1.0 / np.cos(np.deg2rad(np.mean(y))) if is_lonlat(crs) else "equal", adjustable="datalim"
+    )
+    xl, yl = axis_labels(crs)
+    ax.set_xlabel(xl)
+    ax.set_ylabel(yl)
     ax.set_title(title)
     return fig, ax
 
@@ -72,6 +102,98 @@ def _segments(stats, xy, crs):
     return s, x, y, crs, segs
 
 
+def map_hot_spots(stats: xr.Dataset, rail: str, k: int = 5) -> list[tuple[float, str]]:
+    """(station, label) of the k most probable hot spots on ``rail``: one per curve or
+    straight where the field knows the curvature (study/analysis/curves.py), else per segment."""
+    if "curvature" in stats and "station" in stats.dims:
+        from railslosh.study.analysis.curves import hot_spots_by_curve
+
+        df = hot_spots_by_curve(stats, rails=[rail]).head(k)
+        out = []
+        for r in df.itertuples():
+            where = f"R {r.radius_m:.0f} m" if r.kind == "curve" else "straight"
+            out.append(
+                (1000.0 * r.km_worst, f"km {r.km_worst:.3f}, {where}, p = {r.p_hot_spot:.2f}")
+            )
+        return out
+    from railslosh.study.analysis.hotspots import top_hot_spots
+
+    top = top_hot_spots(stats, rail, k)
+    top = top[top["p_hot_spot"] > 0]
+    return [
+        (float(st), f"km {st / 1000:.3f}, p = {p:.2f}")
+        for st, p in zip(top["station"], top["p_hot_spot"], strict=True)
+    ]
+
+
+#: label offsets tried around a hot spot (points), nearest first
+_OFFSETS = [
+    (r * np.cos(a), r * np.sin(a))
+    for r in (28, 52, 80, 115)
+    for a in np.deg2rad([45, 135, -45, -135, 90, -90, 0, 180, 20, 160, -20, -160])
+]
+
+
+def place_labels(fig, ax, anchors, texts, line_xy, **text_kw) -> list:
+    """Annotate ``anchors`` (data coordinates) with ``texts`` and leader lines, each label
+    where it overlaps no other label, stays inside the axes (off the ticks) and covers the
+    fewest points of ``line_xy``; a label that fits nowhere is left out.  Returns the
+    annotations."""
+    fig.get_layout_engine().execute(fig)
+    ax.apply_aspect()
+    renderer = fig.canvas.get_renderer()
+    frame = ax.get_window_extent(renderer).padded(-2)
+    pts = ax.transData.transform(np.column_stack(line_xy))
+    scale = fig.dpi / 72.0
+    placed, boxes = [], []
+    for (ax_, ay_), text in zip(anchors, texts, strict=True):
+        px, py = ax.transData.transform((ax_, ay_))
+        best = None
+        for dx, dy in _OFFSETS:
+            ann = ax.annotate(
+                text,
+                (ax_, ay_),
+                xytext=(dx, dy),
+                textcoords="offset points",
+                ha="left" if dx > 1 else ("right" if dx < -1 else "center"),
+                va="bottom" if dy > 1 else ("top" if dy < -1 else "center"),
+                bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "none", "alpha": 0.85},
+                arrowprops={"arrowstyle": "-", "color": "tab:blue", "lw": 0.6},
+                annotation_clip=False,
+                **text_kw,
+            )
+            ann.set_in_layout(False)
+            box = ann.get_window_extent(renderer).padded(2)
+            ok = (
+                frame.x0 <= box.x0
+                and box.x1 <= frame.x1
+                and frame.y0 <= box.y0
+                and box.y1 <= frame.y1
+                and not any(box.overlaps(b) for b in boxes)
+            )
+            if ok:
+                inside = np.count_nonzero(
+                    (pts[:, 0] > box.x0)
+                    & (pts[:, 0] < box.x1)
+                    & (pts[:, 1] > box.y0)
+                    & (pts[:, 1] < box.y1)
+                )
+                cost = inside + 0.002 * np.hypot(dx, dy) * scale
+                if best is None or cost < best[0]:
+                    if best is not None:
+                        best[1].remove()
+                    best = (cost, ann, box)
+                    if inside == 0:
+                        break
+                    continue
+            ann.remove()
+        if best is not None:
+            placed.append(best[1])
+            boxes.append(best[2])
+        del px, py
+    return placed
+
+
 def plot_map(
     stats: xr.Dataset,
     xy,
@@ -84,35 +206,33 @@ def plot_map(
     title: str = "",
 ):
     """Plan-view map coloured by ``value`` (default the 95 % relative segment damage);
-    the k most probable hot spots labelled with station and probability.  PNG (+ SVG: see
-    :func:`railslosh.io.figures.vector_copies`)."""
+    the k most probable hot spots (by curve where the field has the curvature) labelled
+    with km, radius and probability, the labels placed so that none overlaps another.
+    PNG (+ SVG: see :func:`railslosh.io.figures.vector_copies`)."""
     from matplotlib.collections import LineCollection
 
     plt = pyplot()
     s, x, y, crs, segs = _segments(stats, xy, crs)
     v, label = segment_values(stats, rail, value)
-    fig, ax = _map_axes(plt, s, x, y, crs, title or f"{label} ({rail} rail)")
+    fig, ax = _map_axes(plt, s, x, y, crs, title or f"{label}, {rail} rail")
     lc = LineCollection(segs, array=v, cmap="inferno_r", linewidths=3, capstyle="butt")
     ax.add_collection(lc)
-    fig.colorbar(lc, ax=ax, label=label, shrink=0.8)
-    from railslosh.study.analysis.hotspots import top_hot_spots
-
-    top = top_hot_spots(stats, rail, k)
-    cx, cy = (np.interp(top["station"], s, c) for c in (x, y))
-    ax.plot(cx, cy, "o", mfc="none", mec="tab:blue", ms=9)
-    for i, (xi, yi, st, p) in enumerate(
-        zip(cx, cy, top["station"], top["p_hot_spot"], strict=True)
-    ):
-        ax.annotate(
-            f"{st:.0f} m, p = {p:.2f}",
-            (xi, yi),
-            xytext=(10, 10 - 14 * i),
-            textcoords="offset points",
+    ax.autoscale_view()
+    fig.colorbar(lc, ax=ax, label=f"{label} [-]", location="bottom", shrink=0.6, aspect=40)
+    spots = map_hot_spots(stats, rail, k)
+    if spots:
+        st = np.array([a for a, _ in spots])
+        cx, cy = (np.interp(st, s, c) for c in (x, y))
+        ax.plot(cx, cy, "o", mfc="none", mec="tab:blue", ms=9)
+        place_labels(
+            fig,
+            ax,
+            list(zip(cx, cy, strict=True)),
+            [t for _, t in spots],
+            (x, y),
             fontsize=8,
             color="tab:blue",
-            arrowprops={"arrowstyle": "-", "color": "tab:blue", "lw": 0.5},
         )
-    ax.autoscale_view()
     return save_figure(fig, path)
 
 
@@ -138,12 +258,20 @@ def plot_dominant_map(
     cmap = plt.get_cmap("tab10")
     colour = {n: cmap(i % 10) for i, n in enumerate(names)}
     colour[""] = (0.6, 0.6, 0.6, 1.0)
-    fig, ax = _map_axes(plt, s, x, y, crs, title or f"dominant parameter (largest ST), {rail} rail")
+    fig, ax = _map_axes(
+        plt,
+        s,
+        x,
+        y,
+        crs,
+        title or f"parameter with the largest total index ST of the segment damage, {rail} rail",
+        legend_rows=int(np.ceil((len(names) + 1) / 3)),
+    )
     ax.add_collection(LineCollection(segs, colors=[colour[d] for d in dom], linewidths=3))
-    handles = [Line2D([], [], color=colour[n], lw=3, label=n) for n in names]
+    handles = [Line2D([], [], color=colour[n], lw=3, label=parameter_name(n)) for n in names]
     if "" in set(dom):
         handles.append(Line2D([], [], color=colour[""], lw=3, label="varies too little (masked)"))
-    ax.legend(handles=handles, loc="best", fontsize=8, title="parameter")
+    fig.legend(handles=handles, loc="outside lower center", fontsize=8, ncol=3, frameon=False)
     ax.autoscale_view()
     return save_figure(fig, path)
 
@@ -156,6 +284,10 @@ def curve_spans(
     on = np.abs(np.asarray(curvature, dtype=float)) > threshold
     edges = np.flatnonzero(np.diff(np.r_[0, on.astype(int), 0]))
     return [(float(s[a]), float(s[b - 1])) for a, b in zip(edges[::2], edges[1::2], strict=True)]
+
+
+#: a legend to the right of its axes, outside the data
+_OUTSIDE = {"fontsize": 8, "loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0}
 
 
 def plot_along_track(
@@ -176,7 +308,7 @@ def plot_along_track(
     q = list(np.round(stats["quantile"].values, 9))
     nrow = 2 if field is not None else 1
     fig, axes = plt.subplots(
-        nrow, 1, figsize=(9.0, 3.0 * nrow + 0.5), sharex=True, squeeze=False, layout="constrained"
+        nrow, 1, figsize=(10.5, 3.0 * nrow + 0.5), sharex=True, squeeze=False, layout="constrained"
     )
     ax = axes[0, 0]
     rel = s["relative_damage_quantile"].values
@@ -197,8 +329,7 @@ def plot_along_track(
         c, s["relative_damage_mean"].values, where="mid", color="k", lw=0.8, ls="--", label="mean"
     )
     ax.set_ylabel("segment damage / static [-]")
-    ax.legend(fontsize=8, loc="upper right")
-    ax.set_title(title or f"{rail} rail")
+    ax.set_title(title or f"segment damage relative to the static load's, {rail} rail")
     if field is not None:
         ax2 = axes[1, 0]
         f = field.sel(rail=rail)
@@ -206,7 +337,7 @@ def plot_along_track(
         ax2.stackplot(
             c,
             f["ST"].transpose("parameter", "segment").values,
-            labels=names,
+            labels=[parameter_name(n) for n in names],
             step="mid",
             alpha=0.85,
         )
@@ -216,13 +347,13 @@ def plot_along_track(
                 "blank: segments whose damage varies too little for indices (docs/field.md)",
                 fontsize=8,
             )
-        ax2.legend(fontsize=8, loc="upper right", ncol=min(4, len(names)))
+        ax2.legend(**_OUTSIDE, title="parameter")
     if station is not None and curvature is not None:
         for i, (a, b) in enumerate(curve_spans(station, curvature)):
             for axi in axes[:, 0]:
                 axi.axvspan(
                     a, b, color="0.9", zorder=-1, label="curve" if i == 0 and axi is ax else None
                 )
-        ax.legend(fontsize=8, loc="upper right")
+    ax.legend(**_OUTSIDE)
     axes[-1, 0].set_xlabel("station [m]")
     return save_figure(fig, path)

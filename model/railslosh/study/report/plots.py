@@ -6,20 +6,27 @@ import numpy as np
 import xarray as xr
 
 from railslosh.io.figures import pyplot, save_figure
-from railslosh.study.design.outputs import output_name, output_values
-from railslosh.study.design.problem import unit_of
-
-LABELS = {
-    "fill_level": "fill level [-]",
-    "liquid_damping": "liquid damping [N m s/rad]",
-    "spring_stiffness": "spring stiffness [N/m]",
-    "speed_kmh": "speed [km/h]",
-    "damage_exponent": "damage exponent n [-]",
-}
+from railslosh.study.design.outputs import output_values
+from railslosh.study.report.labels import output_label, parameter_label, parameter_name
 
 
 def label(name: str) -> str:
-    return LABELS.get(name, f"{name} [{unit_of(name)}]")
+    """The axis label of a sampled parameter (registry name, symbol and unit)."""
+    return parameter_label(name)
+
+
+def tick_name(name: str, width: int = 10) -> str:
+    """A parameter's short name wrapped for a tick label."""
+    import textwrap
+
+    return "\n".join(textwrap.wrap(parameter_name(name), width, break_long_words=False))
+
+
+def legend_below(fig, handles, labels, ncol: int = 4, **kw):
+    """One legend for the figure, below all panels (never over data)."""
+    return fig.legend(
+        handles, labels, loc="outside lower center", ncol=min(ncol, len(labels)), **kw
+    )
 
 
 def _grid(plt, n_panels: int, **share):
@@ -49,14 +56,14 @@ def plot_indices(ind: xr.Dataset, path, title: str = "") -> None:
             ax.bar(
                 x, sel["mu_star"], 0.6, yerr=sel["mu_star_conf"], capsize=3, label="mu* (Morris)"
             )
-            ax.set_ylabel("mu* [output units]")
-        ax.set_xticks(x, [p.replace("_", "\n") for p in params], fontsize=8)
-        ax.set_title(out, fontsize=9)
+            ax.set_ylabel("Morris mu* [output unit]")
+        ax.set_xticks(x, [tick_name(p) for p in params], fontsize=7)
+        ax.set_title(output_label(out), fontsize=9)
         ax.axhline(0, color="k", lw=0.5)
         ax.grid(axis="y", alpha=0.3)
     for ax in axes.flat[len(outputs) :]:
         ax.set_visible(False)
-    axes.flat[0].legend(fontsize=8)
+    legend_below(fig, *axes.flat[0].get_legend_handles_labels(), fontsize=8)
     fig.suptitle(
         title or f"Sensitivity indices, track {ind.attrs.get('track', '')} (95 % bootstrap CI)"
     )
@@ -74,7 +81,9 @@ def plot_convergence(ind: xr.Dataset, path, title: str = "") -> None:
     for ax, out in zip(axes.flat, outputs, strict=False):
         sel = ind.sel(output=out)
         for j, p in enumerate(ind["parameter"].values):
-            (line,) = ax.plot(nb, sel["ST_convergence"].isel(parameter=j), "o-", label=f"ST {p}")
+            (line,) = ax.plot(
+                nb, sel["ST_convergence"].isel(parameter=j), "o-", label=parameter_name(p)
+            )
             ax.fill_between(
                 nb,
                 sel["ST_convergence"].isel(parameter=j)
@@ -94,11 +103,11 @@ def plot_convergence(ind: xr.Dataset, path, title: str = "") -> None:
         ax.set_xscale("log", base=2)
         ax.set_xlabel("base samples N [-]")
         ax.set_ylabel("index [-] (o ST, x S1)")
-        ax.set_title(out, fontsize=9)
+        ax.set_title(output_label(out), fontsize=9)
         ax.grid(alpha=0.3)
     for ax in axes.flat[len(outputs) :]:
         ax.set_visible(False)
-    axes.flat[0].legend(fontsize=7)
+    legend_below(fig, *axes.flat[0].get_legend_handles_labels(), fontsize=8)
     fig.suptitle(
         title
         or f"Convergence of the indices with the design size, track {ind.attrs.get('track', '')}"
@@ -122,18 +131,18 @@ def plot_scatter(runs: xr.Dataset, params: list[str], spec: dict, path, title: s
         ax.scatter(runs[p].values[ok], y[ok], s=2, alpha=0.3, rasterized=True)
         ax.set_xlabel(label(p))
         ax.grid(alpha=0.3)
-    name = output_name(spec)
-    unit = runs[spec["quantity"]].attrs.get("units", "")
-    axes.flat[0].set_ylabel(
-        f"{name} [{unit}]" if spec.get("transform", "none") == "none" else f"{name} [log of {unit}]"
-    )
+    axes.flat[0].set_ylabel(output_label(spec))
     if (
         spec.get("transform", "none") == "none"
         and np.nanmin(y) > 0
         and np.nanmax(y) / np.nanmin(y) > 20
     ):
         axes.flat[0].set_yscale("log")
-    fig.suptitle(title or f"{name} against each parameter, track {runs.attrs.get('track', '')}")
+    fig.suptitle(
+        title
+        or f"{output_label(spec, unit=False)} against each parameter, "
+        f"track {runs.attrs.get('track', '')}"
+    )
     save_figure(fig, path)
 
 
@@ -157,7 +166,7 @@ def plot_profiles(runs: xr.Dataset, path, rail: str = "right", title: str = "") 
         prof = runs["damage_profile"].sel(rail=rail).isel(run=i).values
         static = prof.sum() / runs["damage_index"].sel(rail=rail).isel(run=i).values / prof.size
         desc = ", ".join(
-            f"{p}={float(runs[p].isel(run=i)):.4g}"
+            f"{parameter_name(p)} {float(runs[p].isel(run=i)):.4g}"
             for p in ("fill_level", "speed_kmh", "damage_exponent")
             if p in runs
         )
@@ -166,17 +175,22 @@ def plot_profiles(runs: xr.Dataset, path, rail: str = "right", title: str = "") 
             prof / static,
             style,
             lw=1,
-            label=f"run {int(runs['run'][i])}: hot-spot ratio {hsr[i]:.3g} ({desc})",
+            label=f"run {int(runs['run'][i])}: max/min segment damage {hsr[i]:.3g} ({desc})",
         )
     ax.set_yscale("log")
+    from matplotlib.ticker import LogFormatter
+
+    ax.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=False))
+    ax.yaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
     ax.set_xlabel("station [m]")
-    ax.set_ylabel(f"segment damage / static damage [-], {rail} rail")
+    ax.set_ylabel(f"segment damage / static, {rail} rail [-]")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=1, frameon=False)
     ax.set_title(
         title
-        or f"Damage along the track {runs.attrs.get('track', '')}: "
-        "highest and lowest hot-spot ratio"
+        or f"Damage along {runs.attrs.get('track', '')}: the runs with the highest and the "
+        "lowest max/min segment damage",
+        fontsize=10,
     )
     save_figure(fig, path)
 
@@ -203,7 +217,7 @@ def plot_validity(runs: xr.Dataset, ind: xr.Dataset, path, title: str = "") -> N
         lifted = np.nan_to_num(runs["lift_off"].values).max(axis=-1) > 0
         unsafe = (np.nan_to_num(runs["unsafe"].values).max(axis=-1) > 0) & ~lifted
     failed = ~runs["stable"].values.astype(bool)
-    fig, ax = plt.subplots(figsize=(6.0, 4.6), layout="constrained")
+    fig, ax = plt.subplots(figsize=(6.0, 5.0), layout="constrained")
     ok = ~(lifted | unsafe | failed)
     ax.scatter(x[ok], y[ok], s=4, c="0.7", label=f"valid ({ok.sum()})", rasterized=True)
     ax.scatter(
@@ -214,8 +228,12 @@ def plot_validity(runs: xr.Dataset, ind: xr.Dataset, path, title: str = "") -> N
         ax.scatter(x[failed], y[failed], s=8, marker="x", c="k", label=f"failed ({failed.sum()})")
     ax.set_xlabel(label(px))
     ax.set_ylabel(label(py))
-    ax.set_title(title or f"validity of the runs over the two parameters driving {key}")
-    ax.legend(loc="best", fontsize=8)
+    ax.set_title(
+        title
+        or "validity of the runs over the two parameters driving\n" + output_label(key, unit=False),
+        fontsize=10,
+    )
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2, frameon=False)
     save_figure(fig, path)
     plt.close(fig)
 
