@@ -35,21 +35,13 @@ def plot_track(track: Track, out, *, radius: bool = False, dpi: int = 150) -> Pa
         raise UserError(f"{out}: directory {out.parent} does not exist")
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8.0, 9.0), layout="constrained")
-    ax_plan, ax_curv, ax_cant = fig.subplots(3, 1, gridspec_kw={"height_ratios": [1.6, 1.0, 0.8]})
-    km = track.length > 5000.0
-    scale, unit = (1e-3, "km") if km else (1.0, "m")
-    x, y = track.x * scale, track.y * scale
-    ax_plan.plot(x, y, color="C0", lw=1.5)
-    ax_plan.plot(x[0], y[0], "o", color="C2", label="start")
-    ax_plan.plot(x[-1], y[-1], "s", color="C3", label="end")
-    ax_plan.set_aspect("equal", adjustable="datalim")
-    ax_plan.set_xlabel(f"x ({unit}), start direction")
-    ax_plan.set_ylabel(f"y ({unit}), + = left")
-    ax_plan.legend(loc="best", fontsize="small")
-    ax_plan.grid(True, alpha=0.3)
-    kind = "estimated curvature" if track.estimated else "design curvature"
-    ax_plan.set_title(f"{track.name}: plan view, integrated from {kind}")
+    has_cant = bool(np.any(track.cant != 0.0))
+    fig = Figure(figsize=(8.0, 9.0 if has_cant else 7.8), layout="constrained")
+    ratios = [1.6, 1.0, 0.8] if has_cant else [1.6, 1.0]
+    axes = fig.subplots(len(ratios), 1, gridspec_kw={"height_ratios": ratios})
+    ax_plan, ax_curv = axes[0], axes[1]
+    ax_cant = axes[2] if has_cant else None
+    _plan_panel(ax_plan, track)
 
     s = track.station * 1e-3
     if radius:
@@ -58,22 +50,68 @@ def plot_track(track: Track, out, *, radius: bool = False, dpi: int = 150) -> Pa
         ax_curv.set_ylabel("signed radius R (m)\n+ = left-hand")
         ax_curv.axhline(0.0, color="k", lw=0.5)
         ax_curv.set_title(
-            f"radius (blank where |R| > {RADIUS_DISPLAY_LIMIT:g} m: straights)", fontsize="small"
+            f"radius (blank where |R| > {RADIUS_DISPLAY_LIMIT:g} m: straights)"
+            + ("" if has_cant else "; no cant on this track"),
+            fontsize="small",
         )
     else:
         ax_curv.plot(s, track.curvature * 1e3, color="C1", lw=1.2)
         ax_curv.axhline(0.0, color="k", lw=0.5)
         ax_curv.set_ylabel("curvature κ (1/km)\n+ = left-hand")
+        if not has_cant:
+            ax_curv.set_title("no cant on this track", fontsize="small")
     ax_curv.set_xlabel("station s (km)")
     ax_curv.grid(True, alpha=0.3)
-
-    ax_cant.plot(s, track.cant * 1e3, color="C4", lw=1.2)
-    ax_cant.axhline(0.0, color="k", lw=0.5)
-    ax_cant.set_xlabel("station s (km)")
-    ax_cant.set_ylabel("cant u (mm)\n+ = right rail higher")
-    ax_cant.grid(True, alpha=0.3)
-    for ax in (ax_curv, ax_cant):
-        ax.set_xlim(s[0], s[-1])
+    ax_curv.set_xlim(s[0], s[-1])
+    if ax_cant is not None:
+        ax_cant.plot(s, track.cant * 1e3, color="C4", lw=1.2)
+        ax_cant.axhline(0.0, color="k", lw=0.5)
+        ax_cant.set_xlabel("station s (km)")
+        ax_cant.set_ylabel("cant u (mm)\n+ = right rail higher")
+        ax_cant.grid(True, alpha=0.3)
+        ax_cant.set_xlim(s[0], s[-1])
 
     save_figure(fig, out, vector=None, dpi=dpi)
     return out
+
+
+def plan_coordinates(track: Track) -> tuple[np.ndarray, np.ndarray, str, str, str]:
+    """(x, y, x label, y label, title note) of the plan view in m.  A geographic track (its
+    WGS84 source polyline known) is drawn north up in the local transverse Mercator plane of
+    its readers (x east, y north); any other track in the frame its curvature is integrated
+    in: x along the first heading, y to the left of it (not north)."""
+    kind = "estimated curvature" if track.estimated else "design curvature"
+    if track.lonlat is not None:
+        from railslosh.track.polyline import project_lonlat
+
+        x, y = project_lonlat(track.lonlat[:, 0], track.lonlat[:, 1])
+        return (
+            x,
+            y,
+            "east",
+            "north",
+            f"north up, local transverse Mercator (the source's lon/lat; {kind} from it)",
+        )
+    return (
+        np.asarray(track.x),
+        np.asarray(track.y),
+        "x along the first heading",
+        "y, to the left of the first heading",
+        f"integrated from the {kind}; not geographic",
+    )
+
+
+def _plan_panel(ax, track: Track) -> None:
+    x, y, xl, yl, note = plan_coordinates(track)
+    km = max(np.ptp(x), np.ptp(y)) > 5000.0
+    scale, unit = (1e-3, "km") if km else (1.0, "m")
+    x, y = x * scale, y * scale
+    ax.plot(x, y, color="C0", lw=1.5)
+    ax.plot(x[0], y[0], "o", color="C2", label="start")
+    ax.plot(x[-1], y[-1], "s", color="C3", label="end")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(f"{xl} ({unit})")
+    ax.set_ylabel(f"{yl} ({unit})")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0, fontsize="small")
+    ax.grid(True, alpha=0.3)
+    ax.set_title(f"{track.name}: plan view, {note}", fontsize="medium")
