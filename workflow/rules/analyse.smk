@@ -1,6 +1,11 @@
 # Sensitivity indices, figures and the study report.
 
 
+# the landing page of `snakemake --report report.html`: the study's conclusions (its
+# Markdown report, rule conclusions), then the job graph
+report: "../report/workflow.rst"
+
+
 rule indices:
     input:
         runs=f"{RESULTS}/{{track}}/runs.nc",
@@ -77,6 +82,8 @@ rule figures:
     params:
         outputs=STUDY["outputs"],
         svg=STUDY["figures"]["svg"],
+        # what the plan views' coordinates are (the captions of the HTML report say it)
+        plan=lambda w: plan_kind(w.track),
     script:
         "../scripts/figures.py"
 
@@ -114,3 +121,23 @@ rule report:
         max_n=STUDY["sampling"].get("max_n"),
     script:
         "../scripts/report.py"
+
+
+rule conclusions:
+    input:
+        report=f"{REPORTS}/{NAME}.md",
+    output:
+        html=report(
+            f"{REPORTS}/{NAME}/conclusions.html",
+            caption="../report/conclusions.rst",
+            category="Conclusions",
+            labels={"study": NAME},
+        ),
+    log:
+        f"{LOGS}/conclusions.log",
+    localrule: True
+    resources:
+        mem_mb=500,
+        runtime=2,
+    script:
+        "../scripts/conclusions.py"

@@ -106,14 +106,30 @@ def chunk_runs(wildcards):
     return list(CHUNKS[int(wildcards.chunk)])
 
 
-def study_figure(fig, caption, category):
-    """One PNG of the figures rule, shown in `snakemake --report`."""
+def study_figure(fig, caption, kind):
+    """One PNG of the figures rule, shown in `snakemake --report` under its track."""
     return report(
         f"{REPORTS}/{NAME}/{{track}}-{fig}.png",
         caption=caption,
-        category=category,
-        labels={"track": "{track}", "figure": fig},
+        category="Track {track}",
+        subcategory=kind,
+        labels={"figure": fig.replace("-", " ")},
     )
+
+
+def plan_kind(track):
+    """The kind of plan view of a track, which the maps' captions name: geographic for a
+    track read from GeoJSON (WGS84 lon/lat, maps north up), else local (the plan is
+    integrated from the curvature)."""
+    path = Path(TRACKS[track])
+    if path.suffix.lower() == ".geojson":
+        return "geographic"
+    if path.suffix.lower() == ".json" and path.is_file():
+        with open(path, encoding="utf-8") as fh:
+            head = fh.read(4096)
+        if re.search(r'"type"\s*:\s*"(FeatureCollection|Feature|LineString)"', head):
+            return "geographic"
+    return "local"
 
 
 def study_targets():
@@ -142,6 +158,7 @@ def study_targets():
         ),
         *SCENARIO_FIGURES,
         f"{REPORTS}/{NAME}.md",
+        f"{REPORTS}/{NAME}/conclusions.html",
     ]
 
 
