@@ -140,7 +140,7 @@ def plot_scatter(runs: xr.Dataset, params: list[str], spec: dict, path, title: s
         axes.flat[0].set_yscale("log")
     fig.suptitle(
         title
-        or f"{output_label(spec, unit=False)} against each parameter, "
+        or f"{output_label(spec, unit=False)}, against each parameter, "
         f"track {runs.attrs.get('track', '')}"
     )
     save_figure(fig, path)
@@ -178,10 +178,14 @@ def plot_profiles(runs: xr.Dataset, path, rail: str = "right", title: str = "") 
             label=f"run {int(runs['run'][i])}: max/min segment damage {hsr[i]:.3g} ({desc})",
         )
     ax.set_yscale("log")
-    from matplotlib.ticker import LogFormatter
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
-    ax.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=False))
-    ax.yaxis.set_minor_formatter(LogFormatter(labelOnlyBase=False, minor_thresholds=(2, 0.5)))
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    ax.yaxis.set_major_formatter(plain)
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    lo, hi = ax.get_ylim()
+    if hi / lo < 10:  # within a decade a linear axis reads better
+        ax.set_yscale("linear")
     ax.set_xlabel("station [m]")
     ax.set_ylabel(f"segment damage / static, {rail} rail [-]")
     ax.grid(alpha=0.3, which="both")
