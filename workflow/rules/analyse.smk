@@ -136,6 +136,8 @@ rule conclusions:
     log:
         f"{LOGS}/conclusions.log",
     localrule: True
+    conda:
+        "../envs/railslosh.yaml"
     resources:
         mem_mb=500,
         runtime=2,
