@@ -201,10 +201,13 @@ def test_map_labels_do_not_overlap_and_stay_off_the_ticks(tmp_path, figures):
     assert len(anns) >= 2  # the toy track has three curves with hot spots
     boxes = [extent(a) for a in anns]
     frame = extent(ax.patch)
+    (marks,) = [ln for ln in ax.lines if ln.get_marker() == "o"]  # the hot spots' circles
+    marks = ax.transData.transform(np.column_stack(marks.get_data()))
     for i, b in enumerate(boxes):
         assert frame.x0 <= b.x0 and b.x1 <= frame.x1 and frame.y0 <= b.y0 and b.y1 <= frame.y1
         for c in boxes[i + 1 :]:
             assert not b.overlaps(c)
+        assert not any(b.contains(mx, my) for mx, my in marks)  # no hot spot hidden
     # one label per curve: the km of each lies in a different element
     km = sorted(float(a.get_text().split()[1].rstrip(",")) for a in anns)
     assert len(set(np.searchsorted([0.07, 0.16, 0.25, 0.34, 0.43], km))) == len(km)

@@ -136,23 +136,23 @@ _OFFSETS = [
 
 def place_labels(fig, ax, anchors, texts, line_xy, **text_kw) -> list:
     """Annotate ``anchors`` (data coordinates) with ``texts`` and leader lines, each label
-    where it overlaps no other label, stays inside the axes (off the ticks) and covers the
-    fewest points of ``line_xy``; a label that fits nowhere is left out.  Returns the
-    annotations."""
+    where it overlaps no other label, hides no anchor, stays inside the axes (off the
+    ticks) and covers the fewest points of ``line_xy``; a label that fits nowhere is left
+    out.  Returns the annotations."""
     fig.get_layout_engine().execute(fig)
     ax.apply_aspect()
     renderer = fig.canvas.get_renderer()
     frame = ax.get_window_extent(renderer).padded(-2)
     pts = ax.transData.transform(np.column_stack(line_xy))
+    marks = ax.transData.transform(np.asarray(anchors, dtype=float).reshape(-1, 2))
     scale = fig.dpi / 72.0
     placed, boxes = [], []
-    for (ax_, ay_), text in zip(anchors, texts, strict=True):
-        px, py = ax.transData.transform((ax_, ay_))
+    for anchor, text in zip(anchors, texts, strict=True):
         best = None
         for dx, dy in _OFFSETS:
             ann = ax.annotate(
                 text,
-                (ax_, ay_),
+                anchor,
                 xytext=(dx, dy),
                 textcoords="offset points",
                 ha="left" if dx > 1 else ("right" if dx < -1 else "center"),
@@ -170,6 +170,7 @@ def place_labels(fig, ax, anchors, texts, line_xy, **text_kw) -> list:
                 and frame.y0 <= box.y0
                 and box.y1 <= frame.y1
                 and not any(box.overlaps(b) for b in boxes)
+                and not any(box.contains(mx, my) for mx, my in marks)  # no hot spot hidden
             )
             if ok:
                 inside = np.count_nonzero(
@@ -190,7 +191,6 @@ def place_labels(fig, ax, anchors, texts, line_xy, **text_kw) -> list:
         if best is not None:
             placed.append(best[1])
             boxes.append(best[2])
-        del px, py
     return placed
 
 
