@@ -23,6 +23,7 @@ import numpy as np
 from railslosh.errors import TrackError
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.csvtable import separator_problem, split_table
+from railslosh.track import formats
 from railslosh.track.elements import (
     _ELEMENT_KEYS,
     ELEMENT_KINDS,
@@ -41,17 +42,6 @@ __all__ = ["load_track", "write_track_csv", "chain_osm_line", "ELEMENT_KINDS"]
 
 _POINT_COLUMNS = ("station", "curvature", "radius", "cant")
 _XY_COLUMNS = ("x", "y")
-_GEOJSON_TYPES = (
-    "FeatureCollection",
-    "Feature",
-    "LineString",
-    "MultiLineString",
-    "GeometryCollection",
-    "Point",
-    "MultiPoint",
-    "Polygon",
-    "MultiPolygon",
-)
 
 
 # ---------------------------------------------------------------------- entry point
@@ -98,41 +88,28 @@ def _load(path, ds, smoothing_length, line_name) -> Track:
         raise TrackError(f"{path}: no such track file")
     if not path.is_file():
         raise TrackError(f"{path}: not a file")
-    ext = path.suffix.lower()
-    kind = data = None
-    if ext == ".geojson":
-        kind = "geojson"
-    elif ext == ".json":
-        data = read_json(path)
-        kind = _json_kind(path, data)
-    elif ext in (".yaml", ".yml"):
-        kind = "yaml"
-    elif ext == ".csv":
-        kind = "csv"
-    if kind is None:
-        raise TrackError(
-            f"{path}: unknown track format {ext or '(no extension)'!r}; allowed: .csv (points, "
-            "design elements or x/y), .yaml/.yml (design elements), .json (TTOBench), .geojson"
-        )
-    if kind == "geojson":
-        return load_geojson(
-            path, ds=ds, smoothing_length=smoothing_length, line_name=line_name, top=data
-        )
-    if kind == "ttobench":
-        return _read_ttobench(path, ds, data)
-    if kind == "yaml":
-        return _read_yaml(path, ds)
+    data = read_json(path) if formats.needs_json(path.suffix.lower()) else None
+    fmt = formats.format_of(path, data)
+    return fmt.read(path, ds=ds, smoothing_length=smoothing_length, line_name=line_name, data=data)
+
+
+# ---------------------------------------------------------------------- the formats' readers
+# (registered in railslosh.track.formats: read(path, *, ds, smoothing_length, line_name, data))
+def read_csv(path: Path, *, ds: float, smoothing_length=None, **_) -> Track:
     return _read_csv(path, ds, smoothing_length)
 
 
-def _json_kind(path: Path, data) -> str:
-    if isinstance(data, dict) and "curvatures" in data:
-        return "ttobench"
-    if isinstance(data, dict) and data.get("type") in _GEOJSON_TYPES:
-        return "geojson"
-    raise TrackError(
-        f"{path}: JSON file is neither a TTOBench track (no 'curvatures' key) "
-        "nor GeoJSON (no 'type' key)"
+def read_yaml(path: Path, *, ds: float, **_) -> Track:
+    return _read_yaml(path, ds)
+
+
+def read_ttobench(path: Path, *, ds: float, data=None, **_) -> Track:
+    return _read_ttobench(path, ds, read_json(path) if data is None else data)
+
+
+def read_geojson(path: Path, *, ds: float, smoothing_length=None, line_name=None, data=None, **_):
+    return load_geojson(
+        path, ds=ds, smoothing_length=smoothing_length, line_name=line_name, top=data
     )
 
 

@@ -26,10 +26,12 @@ import re
 from collections.abc import Mapping
 from pathlib import Path
 
+from railslosh.track import formats as track_formats
+
 #: suffixes of the track readers (docs/tracks.md)
-TRACK_SUFFIXES = (".csv", ".yaml", ".yml", ".json", ".geojson")
+TRACK_SUFFIXES = track_formats.suffixes()
 #: the track formats in WGS84 lon/lat (the readers keep the source polyline)
-GEOGRAPHIC_SUFFIXES = (".geojson",)
+GEOGRAPHIC_SUFFIXES = track_formats.geographic_suffixes()
 #: a track's name becomes a folder and a wildcard value
 TRACK_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 #: names of the study's own files and folders beside the tracks' folders in
@@ -110,7 +112,7 @@ def check_tracks(cfg: Mapping, fail) -> None:
         if p.suffix.lower() not in TRACK_SUFFIXES:
             fail(
                 f"{where}: '{path}' has an unknown track format '{p.suffix or '(none)'}'; "
-                f"allowed: {', '.join(TRACK_SUFFIXES)}"
+                f"allowed: {track_formats.allowed()}"
             )
         what = "the file's stem" if name == p.stem else "the entry's name"
         if name.lower() in RESERVED_TRACK_NAMES:
