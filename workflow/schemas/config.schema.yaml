@@ -94,6 +94,7 @@ properties:
       unloading_limit: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.6, description: "wheel unloading dQ/Q0 above which a run is unsafe (EN 14363 / UIC 518)"}
       lead_in: {type: number, minimum: 0, maximum: 10000, default: 100.0, description: "m, the transition from a straight into a track that starts in a curve (docs/model.md); at most 10 km"}
       cant_roll: {type: boolean, default: true, description: "the cant and the cross-level roll the car (docs/model.md); false: the paper's assumption"}
+      channels: {type: array, items: {type: string}, default: [], description: "excitation channels added to each track's own (railslosh.excitation.CHANNELS; docs/architecture.md)"}
   sampling:
     type: object
     additionalProperties: false

@@ -261,6 +261,7 @@ def stream_measures(
     lead_in=DEFAULT_LEAD_IN,
     lazy: bool = False,
     cant_roll: bool = True,
+    channels=(),
 ):
     """Streaming simulation + damage for one cargo:
     (measures dict, stable (N,), plan, p, v_kmh, n_runs).
@@ -276,6 +277,7 @@ def stream_measures(
         lead_in=lead_in,
         cant_roll=cant_roll,
         wheel_offsets=layout.offsets,
+        extra_channels=channels,
     )
     trk, system, stable = bt.track, bt.system, bt.stable
     e = np.broadcast_to(check_exponent(exponent), (system.n_runs,)).astype(float)
@@ -331,10 +333,12 @@ def damage_batch(
     unloading_limit: float = outputs.UNLOADING_LIMIT,
     lead_in: float = DEFAULT_LEAD_IN,
     cant_roll: bool = True,
+    channels=(),
 ) -> xr.Dataset:
     """Streaming damage study of N runs: measures of the sloshing cargo, and
     ``sloshing_effect_<ref>`` and ``peak_increment_<ref>`` (percent) against each
-    reference cargo in ``references``."""
+    reference cargo in ``references``.  ``channels``: excitation channels added to the
+    track's own (:func:`railslosh.simulation.setup.prepare_batch`'s ``extra_channels``)."""
     lay = layout if isinstance(layout, AxleLayout) else axle_layout(layout, cars=cars)
     for ref in references:
         if ref not in REFERENCES:
@@ -350,6 +354,7 @@ def damage_batch(
         unloading_limit=unloading_limit,
         lead_in=lead_in,
         cant_roll=cant_roll,
+        channels=tuple(channels),
     )
     trk = as_track(track)
     meas, stable, plan, p, v_kmh, n_runs = stream_measures(trk, params, cargo="sloshing", **kw)

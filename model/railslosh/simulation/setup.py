@@ -109,6 +109,7 @@ def prepare_batch(
     irregularity=None,
     lead_in: float = DEFAULT_LEAD_IN,
     cant_roll: bool = True,
+    extra_channels=(),
     wheel_offsets=None,
 ) -> Batch:
     """Everything the engine needs for N runs on ``track``.  On a track that starts straight
@@ -122,6 +123,8 @@ def prepare_batch(
     when the track carries one.  The system gets exactly the inputs the channels drive, so
     a curvature-only batch is the one-input system (the compiled streaming kernel's).
 
+    ``extra_channels``: channels of :data:`railslosh.excitation.CHANNELS` added to those
+    (a study's ``model.channels``).
     ``cant_roll`` (default True): the cant and the cross-level roll the car through the
     plane's roll psi = (u + c) / e (docs/model.md, "The cant rolls the car"); False is the
     paper's assumption (the design cant only as the in-plane gravity -g u / e, the
@@ -140,6 +143,7 @@ def prepare_batch(
 
         felt = replace(trk, cant=wheel_average(trk.cant, trk.ds, wheel_offsets))
     channels = _channels(felt, channels, cant_roll)
+    channels += tuple(c for c in extra_channels if c not in channels)
     inputs = excitation.inputs_of(channels)
     p, v_kmh, n_runs, system = prepare(params, speed_kmh, cargo, sloshing_model, inputs)
     stable = dynamics.stable_runs(system)

@@ -47,3 +47,14 @@ def check_model(cfg: Mapping, fail: Callable[[str], None]) -> None:
             "the maps, segments.geojson; docs/field.md) without the damage profiles it maps; "
             "remove the key (true is the only value a study can run with)"
         )
+    channels = cfg["model"].get("channels") or []
+    if channels:  # the registry imports numpy: read only when the key is used
+        from railslosh.excitation import CHANNELS
+
+        for i, name in enumerate(channels):
+            if name not in CHANNELS:
+                fail(
+                    f"model.channels[{i}]: '{name}' is not an excitation channel; allowed: "
+                    f"{', '.join(CHANNELS)} (docs/architecture.md: a new channel is one module "
+                    "and one entry of railslosh.excitation.CHANNELS)"
+                )

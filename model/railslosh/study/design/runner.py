@@ -33,6 +33,7 @@ MODEL_DEFAULTS = {
     "unloading_limit": UNLOADING_LIMIT,
     "lead_in": DEFAULT_LEAD_IN,
     "cant_roll": True,
+    "channels": [],
 }
 
 
@@ -177,6 +178,7 @@ def _run(
         unloading_limit=float(model["unloading_limit"]),
         lead_in=float(model["lead_in"]),
         cant_roll=bool(model["cant_roll"]),
+        channels=tuple(model.get("channels") or ()),
     )
     unstable = ~res["stable"].values.astype(bool) & ok
     reason[unstable] = "unstable system (roll stiffness below the gravity overturning moment)"
