@@ -143,6 +143,7 @@ def test_a_missing_chunk_is_rebuilt_with_what_depends_on_it(tiny_study, tmp_path
         "field": 1,
         "figures": 1,
         "report": 1,
+        "conclusions": 1,
         "all": 1,
     }
 
@@ -161,7 +162,14 @@ def test_changing_num_resamples_reruns_only_the_analysis(tiny_study, tmp_path):
     proc = snakemake(tiny_study, "-n", configfile=write_config(tmp_path, cfg))
     assert proc.returncode == 0, proc.stderr[-3000:]
     # the analysis: the indices, the indices along the rail, their figures and the report
-    assert planned_jobs(proc) == {"indices": 2, "field": 2, "figures": 2, "report": 1, "all": 1}
+    assert planned_jobs(proc) == {
+        "indices": 2,
+        "field": 2,
+        "figures": 2,
+        "report": 1,
+        "conclusions": 1,
+        "all": 1,
+    }
     # and the unchanged study plans nothing
     assert planned_jobs(snakemake(tiny_study, "-n")) == {}
 

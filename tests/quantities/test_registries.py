@@ -101,3 +101,15 @@ def test_seed_zero_gives_reproducible_intervals():
     a = sobol.indices(prob, y, second_order=False, num_resamples=50, seed=0)
     b = sobol.indices(prob, y, second_order=False, num_resamples=50, seed=0)
     np.testing.assert_array_equal(a["ST_conf"], b["ST_conf"])
+
+
+def test_the_method_registry_is_the_schemas_source():
+    """sampling.method's allowed values come from railslosh.study.methods.METHODS (the
+    schema file's enum documents them and must list the same)."""
+    from railslosh.study.config.checks import with_registries
+    from railslosh.study.methods import METHODS
+
+    enum = SCHEMA["properties"]["sampling"]["properties"]["method"]["enum"]
+    assert enum == list(METHODS)
+    live = with_registries(SCHEMA)["properties"]["sampling"]["properties"]["method"]["enum"]
+    assert live == list(METHODS)

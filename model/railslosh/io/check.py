@@ -1,6 +1,7 @@
 """Is a result file whole?  Cheap checks of the files a study ends with (no job reads them,
 so a damaged one would otherwise stay): GeoJSON and JSON parse, a PNG ends with its IEND
-chunk, an SVG with ``</svg>``, a CSV has rows of one width and a final newline, a Markdown
+chunk, an SVG with ``</svg>``, a CSV has rows of one width (``#`` lines are comments) and a
+final newline, a Markdown
 report is UTF-8, ends with a newline, closes its code blocks and holds its last section.
 
 Only the standard library: the workflow runs these while it builds the DAG.  The files are
@@ -68,9 +69,12 @@ def _csv(path: Path) -> str | None:
         return "not UTF-8 text"
     if not text.endswith("\n"):
         return "truncated (no final newline)"
-    rows = [r for r in csv.reader(io.StringIO(text)) if r]
+    # lines starting with '#' are comments (segments.csv names its coordinates in one)
+    lines = text.splitlines(keepends=True)
+    body = [line for line in lines if not line.startswith("#")]
+    rows = [r for r in csv.reader(io.StringIO("".join(body))) if r]
     if not rows:
-        return "empty"
+        return None if len(body) < len(lines) else "empty"
     width = len(rows[0])
     for i, row in enumerate(rows[1:], start=2):
         if len(row) != width:

@@ -273,6 +273,7 @@ def check_schema(config: Mapping, schema) -> dict:
         import yaml
 
         schema = yaml.safe_load(Path(schema).read_text(encoding="utf-8"))
+    schema = with_registries(schema)
     if not isinstance(config, Mapping):
         raise StudyConfigError(
             f"the configuration must be a mapping of keys, got {_describe(config)}"
@@ -285,6 +286,18 @@ def check_schema(config: Mapping, schema) -> dict:
         raise StudyConfigError(_schema_message(error))
     out = copy.deepcopy(dict(config))
     _fill_defaults(out, schema)
+    return out
+
+
+def with_registries(schema: Mapping) -> dict:
+    """The schema with the enums whose source is a registry taken from it: the sampling
+    methods (:data:`railslosh.study.methods.METHODS`); the schema file's list is its
+    documentation (tests/quantities/test_registries.py says which is the source)."""
+    from railslosh.study.methods import METHODS
+
+    out = copy.deepcopy(dict(schema))
+    method = out["properties"]["sampling"]["properties"]["method"]
+    method["enum"] = list(METHODS)
     return out
 
 

@@ -29,3 +29,8 @@ def method_of(sampling: Mapping) -> ModuleType:
     if name not in METHODS:
         raise StudyError(f"sampling.method = '{name}' is not one of {', '.join(METHODS)}")
     return METHODS[name]
+
+
+def method_of_indices(ind) -> ModuleType:
+    """The method that computed an indices Dataset (its ``method`` attribute)."""
+    return method_of({"method": ind.attrs.get("method", "sobol")})

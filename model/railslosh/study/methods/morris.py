@@ -15,6 +15,8 @@ NAME = "morris"
 TITLE = "elementary effects (Morris screening)"
 #: a design of 2n trajectories does not extend that of n
 NESTED = False
+#: the indices the report and figures show, each with its CI half-width, the main one last
+REPORTED = (("mu_star", "mu_star_conf"),)
 INDICES = ("mu", "mu_star", "sigma", "mu_star_conf")
 
 

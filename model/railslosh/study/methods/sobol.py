@@ -16,6 +16,8 @@ NAME = "sobol"
 TITLE = "variance-based (Sobol) indices"
 #: the design of 2n base samples extends that of n (scrambled Sobol sequence, one seed)
 NESTED = True
+#: the indices the report and figures show, each with its CI half-width, the main one last
+REPORTED = (("S1", "S1_conf"), ("ST", "ST_conf"))
 INDEX_NAMES = {
     "S1": "first-order Sobol index",
     "ST": "total-order Sobol index",

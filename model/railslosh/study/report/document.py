@@ -15,7 +15,7 @@ import yaml
 from railslosh.io.atomic import atomic_write_text
 from railslosh.io.markdown import md_table, template
 from railslosh.io.netcdf import git_revision, package_version
-from railslosh.study.methods import METHODS
+from railslosh.study.methods import METHODS, method_of_indices
 
 
 def _fmt(v, ci=None):
@@ -35,9 +35,9 @@ def index_table(ind: xr.Dataset) -> str:
     """The indices of every analysed output; a constant output has none (no row)."""
     params = [str(p) for p in ind["parameter"].values]
     ind = ind.sel(output=[o for o in ind["output"].values if str(o) not in _constant(ind)])
-    keys = [("S1", "S1_conf"), ("ST", "ST_conf")] if "S1" in ind else [("mu_star", "mu_star_conf")]
-    names = {"S1": "S1", "ST": "ST", "mu_star": "mu*"}
-    head = ["output"] + [f"{names[k]} {p}" for k, _ in keys for p in params]
+    keys = method_of_indices(ind).REPORTED
+    names = {"mu_star": "mu*"}
+    head = ["output"] + [f"{names.get(k, k)} {p}" for k, _ in keys for p in params]
     body = []
     for out in ind["output"].values:
         s = ind.sel(output=out)

@@ -7,6 +7,7 @@ import xarray as xr
 
 from railslosh.io.figures import pyplot, save_figure
 from railslosh.study.design.outputs import output_values
+from railslosh.study.methods import method_of_indices
 from railslosh.study.report.labels import output_label, parameter_label, parameter_name
 
 
@@ -38,6 +39,11 @@ def _grid(plt, n_panels: int, **share):
     )
 
 
+#: legend and axis labels of the methods' indices (others: their variable names)
+INDEX_LABELS = {"S1": "S1 (first order)", "ST": "ST (total)", "mu_star": "mu* (Morris)"}
+INDEX_AXIS = {"ST": "Sobol index [-]", "mu_star": "Morris mu* [output unit]"}
+
+
 def plot_indices(ind: xr.Dataset, path, title: str = "") -> None:
     plt = pyplot()
     outputs = list(ind["output"].values)
@@ -46,17 +52,18 @@ def plot_indices(ind: xr.Dataset, path, title: str = "") -> None:
     x = np.arange(len(params))
     for ax, out in zip(axes.flat, outputs, strict=False):
         sel = ind.sel(output=out)
-        if "S1" in ind:
+        pairs = method_of_indices(ind).REPORTED
+        width = 0.8 / len(pairs)
+        for k, (key, conf) in enumerate(pairs):
             ax.bar(
-                x - 0.2, sel["S1"], 0.4, yerr=sel["S1_conf"], capsize=3, label="S1 (first order)"
+                x + (k - (len(pairs) - 1) / 2) * width,
+                sel[key],
+                width,
+                yerr=sel[conf],
+                capsize=3,
+                label=INDEX_LABELS.get(key, key),
             )
-            ax.bar(x + 0.2, sel["ST"], 0.4, yerr=sel["ST_conf"], capsize=3, label="ST (total)")
-            ax.set_ylabel("Sobol index [-]")
-        else:
-            ax.bar(
-                x, sel["mu_star"], 0.6, yerr=sel["mu_star_conf"], capsize=3, label="mu* (Morris)"
-            )
-            ax.set_ylabel("Morris mu* [output unit]")
+        ax.set_ylabel(INDEX_AXIS.get(pairs[-1][0], "index [-]"))
         ax.set_xticks(x, [tick_name(p) for p in params], fontsize=7)
         ax.set_title(output_label(out), fontsize=9)
         ax.axhline(0, color="k", lw=0.5)
@@ -208,9 +215,7 @@ def plot_validity(runs: xr.Dataset, ind: xr.Dataset, path, title: str = "") -> N
         (o for o in ind["output"].values if "unloading" in str(o) or "lift" in str(o)),
         ind["output"].values[0],
     )
-    score = (
-        ind["ST"].sel(output=key).values if "ST" in ind else ind["mu_star"].sel(output=key).values
-    )
+    score = ind[method_of_indices(ind).REPORTED[-1][0]].sel(output=key).values
     score = np.nan_to_num(score, nan=-1.0)
     order = np.argsort(score)[::-1]
     px, py = params[order[0]], params[order[1] if len(params) > 1 else order[0]]
