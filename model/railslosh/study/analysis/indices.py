@@ -56,10 +56,12 @@ def analyse(
         raise StudyError(" | ".join(refused.values()))
     done = [n for n in names if n in ys]
     X = np.stack([samples[n].values for n in prob["names"]], axis=1)
-    extra = {"num_levels": int(samples.attrs.get("num_levels", 4))} if method == "morris" else {}
-    data, coords, kw = METHODS[method].analyse(prob, X, ys, done, n_base, second, analysis, **extra)
+    spec = METHODS[method]
+    # the design's settings the method's analysis needs (Morris: its grid levels)
+    extra = {k: samples.attrs[k] for k in getattr(spec, "DESIGN_KEYS", ()) if k in samples.attrs}
+    data, coords, kw = spec.analyse(prob, X, ys, done, n_base, second, analysis, **extra)
     out = xr.Dataset(data, coords={"output": done, "parameter": prob["names"], **coords})
-    if method == "sobol":  # skewed outputs also get a moment-independent index
+    if getattr(spec, "VARIANCE_BASED", False):  # skewed outputs: a moment-independent index
         import scipy.stats  # (0.5 s to import: only where an analysis needs it)
 
         skew = {n: float(scipy.stats.skew(ys[n])) for n in done}
@@ -118,10 +120,7 @@ def pawn_median(prob: dict, X: np.ndarray, y: np.ndarray, *, seed: int, slices: 
 
 def indices_table(ind: xr.Dataset):
     """Tidy pandas table: one row per output and parameter."""
-    cols = [
-        k
-        for k in ("S1", "S1_conf", "ST", "ST_conf", "mu", "mu_star", "sigma", "mu_star_conf")
-        if k in ind
-    ]
+    cols = [k for k, v in ind.data_vars.items() if v.dims == ("output", "parameter")]
+    cols = [k for k in cols if k != "pawn_median"]  # (PAWN: only for skewed outputs)
     df = ind[cols].to_dataframe().reset_index()
     return df[["output", "parameter", *cols]]

@@ -18,6 +18,8 @@ NESTED = False
 #: the indices the report and figures show, each with its CI half-width, the main one last
 REPORTED = (("mu_star", "mu_star_conf"),)
 INDICES = ("mu", "mu_star", "sigma", "mu_star_conf")
+#: the design's attributes (samples.nc) its analysis takes as keywords
+DESIGN_KEYS = ("num_levels",)
 
 
 def check(sampling: Mapping) -> None:
@@ -102,7 +104,7 @@ def analyse(
     )
     M = {k: np.full((len(names), d), np.nan) for k in INDICES}
     for i, name in enumerate(names):
-        res = indices(prob, X, ys[name], num_levels=num_levels, **kw)
+        res = indices(prob, X, ys[name], num_levels=int(num_levels), **kw)
         for k in M:
             M[k][i] = res[k]
     data = {

@@ -18,6 +18,8 @@ TITLE = "variance-based (Sobol) indices"
 NESTED = True
 #: the indices the report and figures show, each with its CI half-width, the main one last
 REPORTED = (("S1", "S1_conf"), ("ST", "ST_conf"))
+#: variance-based: a skewed output also gets the moment-independent PAWN index beside ST
+VARIANCE_BASED = True
 INDEX_NAMES = {
     "S1": "first-order Sobol index",
     "ST": "total-order Sobol index",
