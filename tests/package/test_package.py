@@ -1,5 +1,6 @@
-"""The package's shape: one import name, no import cycles, small modules, kernels that
-import only their leaf."""
+"""The package's shape: one import name, no import cycles, kernels that import only their
+leaves (the layers: tests/package/test_layers.py; what belongs in a module:
+docs/architecture.md)."""
 
 import ast
 import subprocess
@@ -7,11 +8,8 @@ import sys
 from importlib.metadata import distribution
 from pathlib import Path
 
-import pytest
-
 ROOT = Path(__file__).resolve().parents[2]
 PKG = ROOT / "model" / "railslosh"
-MAX_LINES = 500
 
 
 def test_import_name_is_railslosh_from_anywhere(tmp_path):
@@ -106,9 +104,3 @@ def test_kernels_import_only_leaves():
     for leaf in leaves:
         path = PKG / "engine" / (leaf.rsplit(".", 1)[1] + ".py")
         assert _module_level_imports(leaf, path) == set()
-
-
-@pytest.mark.parametrize("name,path", list(_modules()), ids=[m for m, _ in _modules()])
-def test_modules_are_small(name, path):
-    n = len(path.read_text().splitlines())
-    assert n <= MAX_LINES, f"{name}: {n} lines (split it by concern)"

@@ -113,3 +113,11 @@ def test_the_method_registry_is_the_schemas_source():
     assert enum == list(METHODS)
     live = with_registries(SCHEMA)["properties"]["sampling"]["properties"]["method"]["enum"]
     assert live == list(METHODS)
+
+
+def test_the_field_defaults_are_the_librarys():
+    """field's defaults: the library (FIELD_DEFAULTS) is the source, the schema says the same."""
+    from railslosh.study.analysis.rail_field import FIELD_DEFAULTS
+
+    schema = {k: v["default"] for k, v in SCHEMA["properties"]["field"]["properties"].items()}
+    assert schema == FIELD_DEFAULTS

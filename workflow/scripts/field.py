@@ -37,6 +37,7 @@ def main(snakemake):
             analysis=p.analysis,
             threshold=float(p.field["threshold"]),
             ci_segments=p.field["ci_segments"],
+            min_log_sd=float(p.field["min_log_sd"]),
         )
         fld.attrs["track"] = track.name
         if fld.attrs["refused"]:

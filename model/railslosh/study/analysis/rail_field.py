@@ -22,12 +22,12 @@ from railslosh.errors import StudyError
 from railslosh.io.markdown import md_table
 from railslosh.study.analysis.curves import curve_table
 from railslosh.study.analysis.hotspots import hot_spot_stats, static_damage
-from railslosh.study.analysis.segment_indices import field_indices
+from railslosh.study.analysis.segment_indices import MIN_LOG_SD, field_indices
 from railslosh.study.design.samples import problem_of
 from railslosh.track.planview import plan_from_lonlat, plan_of_track
 
 #: defaults of the configuration's ``field`` section
-FIELD_DEFAULTS = {"enabled": True, "threshold": 2.0, "ci_segments": 32}
+FIELD_DEFAULTS = {"threshold": 2.0, "ci_segments": 32, "min_log_sd": MIN_LOG_SD}
 
 
 def along_rail(
@@ -38,6 +38,7 @@ def along_rail(
     analysis: dict,
     threshold: float = FIELD_DEFAULTS["threshold"],
     ci_segments: int | None = FIELD_DEFAULTS["ci_segments"],
+    min_log_sd: float = FIELD_DEFAULTS["min_log_sd"],
 ) -> xr.Dataset:
     """Field indices and hot-spot statistics of one track, merged; or the refusal."""
     plan = plan_of(track)
@@ -58,6 +59,7 @@ def along_rail(
             ci_segments=ci_segments,
             plan=plan,
             second_order=bool(samples.attrs.get("second_order", 0)),
+            min_log_sd=min_log_sd,
         )
         fld.attrs["output"] = "ln(damage_profile / static segment damage)"
         stats = hot_spot_stats(
