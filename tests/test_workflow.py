@@ -292,14 +292,14 @@ def test_corrupt_chunk_is_named_deleted_and_rebuilt(tiny_study, tmp_path):
 
 
 def test_truncated_result_files_are_named_and_rebuilt_by_a_plain_rerun(tiny_study, tmp_path):
-    """No job reads segments.geojson, the figures, sobol.csv or the report: a damaged one is
+    """No job reads segments.csv, the figures, indices.csv or the report: a damaged one is
     found when a plain run starts (one line each) and its job reruns."""
     from railslosh.io.check import problem
 
     wd = copy_study(tiny_study, tmp_path / "study")
     damaged = [
-        f"{RES}/main-line/segments.geojson",
-        f"{RES}/main-line/sobol.csv",
+        f"{RES}/main-line/segments.csv",
+        f"{RES}/main-line/indices.csv",
         "reports/tiny/paper-path-indices.png",
         "reports/tiny/paper-path-map-damage.svg",
         "reports/tiny.md",
@@ -313,7 +313,7 @@ def test_truncated_result_files_are_named_and_rebuilt_by_a_plain_rerun(tiny_stud
     for f in damaged:
         assert any(ln.startswith(f"railslosh: {f} is invalid (") for ln in lines), f
     jobs = planned_jobs(proc)
-    assert jobs["sobol"] == 1 and jobs["field"] == 1 and jobs["figures"] == 2, jobs
+    assert jobs["indices"] == 1 and jobs["field"] == 1 and jobs["figures"] == 2, jobs
     assert jobs["report"] == 1 and "simulate" not in jobs and "gather" not in jobs, jobs
     proc = snakemake(wd)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -442,7 +442,8 @@ def test_along_the_rail_field_maps_and_geojson(tiny_study, tmp_path):
     for fig in ("map-damage", "map-dominant", "along-track", "validity"):
         assert (tiny_study / "reports" / "tiny" / f"paper-path-{fig}.png").stat().st_size > 5000
     report = (tiny_study / "reports" / "tiny.md").read_text()
-    assert "### Along the rail" in report and "P(hot spot)" in report and "### Validity" in report
+    assert "### Hot spots by curve" in report and "P(hot spot)" in report
+    assert "### Validity" in report
     out = tmp_path / "map.geojson"
     assert cli(["map", str(folder), "--out", str(out)]) == 2  # local: needs --origin
     assert not out.exists()

@@ -180,11 +180,12 @@ def test_target_isa_from_numba_settings():
 
 
 def test_damage_method_table():
-    """power="auto": by periods on AVX2, a power per station on AVX-512 and elsewhere (the
-    measured table of docs/engine.md); the numpy fallback always has a power per station."""
+    """power="auto": a power per station on every instruction set (docs/engine.md, "Which
+    method": by periods, faster on AVX2, makes a run's damage depend on its block's other
+    runs); the numpy fallback always has a power per station."""
     from railslosh.engine import stream as engine
 
-    assert engine.damage_method("avx2") == "local"
+    assert engine.damage_method("avx2") == "station"
     assert engine.damage_method("avx512") == "station"
     assert engine.damage_method("other") == "station"
     assert set(engine.DAMAGE_METHOD.values()) <= set(engine.POWERS) - {"auto"}

@@ -86,7 +86,11 @@ POWERS = ("auto", "local", "station")
 # the two on the benchmark's cases, timed interleaved in one process (docs/engine.md, "Which is
 # the default"; benchmarks/results/engine.json, "damage_method").  Both keep the damage within
 # 1e-13 of the per-station sums.
-DAMAGE_METHOD = {"avx512": "station", "avx2": "local", "other": "station"}
+#: the default of power="auto" per instruction set (docs/engine.md, "Which method"): the
+#: power per station everywhere -- by periods is 13-27 % faster on AVX2's smooth tracks, but
+#: its block switch makes a run's damage depend (in its last bits) on the runs that share its
+#: block, i.e. on the study's chunk_size, and it compiles ~15 s per kernel shape
+DAMAGE_METHOD = {"avx512": "station", "avx2": "station", "other": "station"}
 log = logging.getLogger(__name__)
 
 
