@@ -12,10 +12,8 @@ from railslosh.paper import reproduce
 
 
 def main(track, table, figures, speed_step_kmh, coarse=False, log_path=None):
-    with job_log(log_path, "paper") as log:
-        reproduce(
-            track, table, figures, speed_step_kmh=float(speed_step_kmh), coarse=coarse, log=log
-        )
+    with job_log(log_path, "paper"):  # the module loggers (railslosh.paper.*) write to it
+        reproduce(track, table, figures, speed_step_kmh=float(speed_step_kmh), coarse=coarse)
 
 
 def _by_hand():

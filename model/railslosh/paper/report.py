@@ -7,6 +7,7 @@ see ``workflow/scripts/paper.py``.
 
 from __future__ import annotations
 
+import logging
 import os
 import time
 from pathlib import Path
@@ -37,6 +38,8 @@ from .settings import (
     scenario_params,
 )
 from .table import Row, table_rows
+
+log = logging.getLogger(__name__)
 
 
 def inconsistencies(rep: Reproduction) -> list[str]:
@@ -305,11 +308,11 @@ def render_markdown(rep: Reproduction, rows: list[Row], out_md, fig_dir) -> str:
 
 
 def reproduce(
-    track_path, out_md, fig_dir, *, speed_step_kmh: float = 5, coarse: bool = False, log=None
+    track_path, out_md, fig_dir, *, speed_step_kmh: float = 5, coarse: bool = False
 ) -> Reproduction:
     """Compute every scenario, write the figures to ``fig_dir`` and the table to ``out_md``."""
     t0 = time.perf_counter()
-    rep = compute(track_path, Settings.make(speed_step_kmh, coarse), log=log)
+    rep = compute(track_path, Settings.make(speed_step_kmh, coarse))
     t1 = time.perf_counter()
     make_figures(rep, fig_dir)
     rep.timings["figures"] = time.perf_counter() - t1
@@ -317,12 +320,11 @@ def reproduce(
     atomic_write_text(Path(out_md), render_markdown(rep, rows, out_md, fig_dir))
     rep.timings["total"] = time.perf_counter() - t0
     rep.rows = rows
-    if log:
-        log.info(
-            "figures %.2f s, total %.2f s; %d table rows -> %s",
-            rep.timings["figures"],
-            rep.timings["total"],
-            len(rows),
-            out_md,
-        )
+    log.info(
+        "figures %.2f s, total %.2f s; %d table rows -> %s",
+        rep.timings["figures"],
+        rep.timings["total"],
+        len(rows),
+        out_md,
+    )
     return rep

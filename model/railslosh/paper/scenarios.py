@@ -7,6 +7,7 @@ layout, a variant of the track with abrupt curvature changes and the irregular t
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field
 
@@ -34,6 +35,8 @@ from .settings import (
     scenario_params,
 )
 from .tracks import abrupt_track
+
+log = logging.getLogger(__name__)
 
 
 def scenario_grid(
@@ -229,7 +232,7 @@ def fill_level_modes(s: Settings) -> xr.Dataset:
     return xr.Dataset(fill_modes, coords={"fill_level": fills})
 
 
-def compute(track_path, settings: Settings | None = None, *, log=None) -> Reproduction:
+def compute(track_path, settings: Settings | None = None) -> Reproduction:
     """Run every scenario of the reproduction (no figures, no files)."""
     s = settings or Settings()
     t0 = time.perf_counter()
@@ -240,8 +243,7 @@ def compute(track_path, settings: Settings | None = None, *, log=None) -> Reprod
         t = time.perf_counter()
         timings[name] = t - t0
         t0 = t
-        if log:
-            log.info("%-14s %6.2f s", name, timings[name])
+        log.info("%-14s %6.2f s", name, timings[name])
 
     trk = as_track(track_path)
     dampings = np.array(list(DAMPINGS.values()))
