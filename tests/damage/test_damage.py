@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import xarray as xr
 from railslosh.damage.batch import SegmentPlan, axle_layout, damage, damage_batch
+from railslosh.engine.stream import sum_into_targets
 from railslosh.errors import ParameterError
 from railslosh.simulation.response import simulate
 
@@ -94,7 +95,7 @@ def test_streaming_bins_equal_brute_force_for_tank_car():
         b = plan.bin_of_step[k]
         if b >= 0:
             bins[:, :, b] += G[:, :, k]
-    seg = plan.segments_from_bins(bins)
+    seg = sum_into_targets(bins, plan.bin_targets, plan.n_segments)
     ref = np.zeros_like(seg)
     for m in range(plan.n_segments):
         r0 = plan.rail_first + m * plan.steps_per_segment

@@ -6,6 +6,7 @@ import pytest
 import scipy.sparse
 from railslosh.damage.batch import SegmentPlan, axle_layout
 from railslosh.damage.layout import AxleLayout
+from railslosh.engine.stream import sum_into_targets
 from railslosh.errors import ParameterError
 
 
@@ -60,43 +61,30 @@ def test_segment_sums_equal_the_sparse_reference_and_brute_force(layout, K, ds, 
     G = rng.lognormal(0.0, 2.0, (5, 2, K))
     bins = _bins_of(plan, G)
     ref = _sparse_reference(plan, bins)
-    got = plan.segments_from_bins(bins)
+    got = sum_into_targets(bins, plan.bin_targets, plan.n_segments)
     assert got.shape == ref.shape
     np.testing.assert_allclose(got, ref, rtol=1e-12, atol=0)
-    if layout.n_wheels == 1:  # the bins are the segments: the same numbers
-        np.testing.assert_array_equal(got, ref)
     # brute force from the per-station values (segments_from_history with exponent 1)
     n_w = layout.n_wheels
     for rail in (0, 1):
         hist = plan.segments_from_history(G[:, rail] * n_w, np.ones(5))
         np.testing.assert_allclose(got[:, rail], hist, rtol=1e-12, atol=0)
-    # the scale (cars) and in-place use
-    np.testing.assert_array_equal(plan.segments_from_bins(bins, 3.0), got * 3.0)
-    work = bins.copy()
-    out = plan.segments_from_bins(work, 2.0, overwrite_bins=True)
-    np.testing.assert_array_equal(out, got * 2.0)
-    if n_w == 1:
-        assert out is work
-    else:
-        np.testing.assert_array_equal(work, bins)
 
 
 def test_segment_sums_keep_the_leading_shape_and_check_the_bins():
     plan = SegmentPlan(1000, 0.5, axle_layout("tank-car"), 10.0)
     bins = np.random.default_rng(0).random((2, 3, 2, plan.n_bins))
-    got = plan.segments_from_bins(bins)
+    got = sum_into_targets(bins, plan.bin_targets, plan.n_segments)
     assert got.shape == (2, 3, 2, plan.n_segments)
     np.testing.assert_allclose(got, _sparse_reference(plan, bins), rtol=1e-12)
-    with pytest.raises(ParameterError, match="columns"):
-        plan.segments_from_bins(bins[..., :-1])
+    with pytest.raises(ValueError, match="targets must be"):
+        sum_into_targets(bins[..., :-1], plan.bin_targets, plan.n_segments)
 
 
 @pytest.mark.parametrize("layout", LAYOUTS, ids=lambda lay: f"{lay.name}{lay.offsets}")
 def test_bin_targets_are_the_segment_windows(layout):
     """The map the streaming kernel applies (bin -> the segment it feeds, per wheel) sums the
-    bins into the segments exactly as segments_from_bins and the sparse reference do."""
-    from railslosh.engine.stream import sum_into_targets
-
+    bins into the segments exactly as the sparse reference does."""
     plan = SegmentPlan(4001, 0.5, layout, 5.0)
     tgt = plan.bin_targets
     assert tgt.shape == (plan.n_bins, layout.n_wheels) and tgt.dtype == np.int64
@@ -111,4 +99,3 @@ def test_bin_targets_are_the_segment_windows(layout):
     bins = np.random.default_rng(3).lognormal(0.0, 2.0, (4, 2, plan.n_bins))
     got = sum_into_targets(bins, tgt, plan.n_segments)
     np.testing.assert_allclose(got, _sparse_reference(plan, bins), rtol=1e-12, atol=0)
-    np.testing.assert_allclose(got, plan.segments_from_bins(bins), rtol=1e-12, atol=0)

@@ -9,6 +9,7 @@ from railslosh.damage.batch import SegmentPlan, axle_layout
 from railslosh.engine import backend as engine_backend
 from railslosh.engine import localpoly
 from railslosh.engine import stream as engine
+from railslosh.engine.stream import sum_into_targets
 from railslosh.simulation.setup import prepare_batch
 
 numba_only = pytest.mark.skipif(not engine_backend.numba_available(), reason="numba not installed")
@@ -100,7 +101,7 @@ def test_bins_equal_the_per_station_sums(layout, irregular):
     W = bt.system.total_weight[:, None]
     for rail, F in enumerate((z, W - z)):
         ref = plan.segments_from_history(F, expo)
-        seg = plan.segments_from_bins(bins[:, rail])
+        seg = sum_into_targets(bins[:, rail], plan.bin_targets, plan.n_segments)
         np.testing.assert_allclose(seg, ref, rtol=1e-9, atol=1e-300)
 
 

@@ -98,53 +98,13 @@ class SegmentPlan:
     @cached_property
     def bin_targets(self) -> np.ndarray:
         """(n_bins, n_wheels) int64: the segment whose window of wheel w holds bin b, -1 if
-        none -- the sums of :meth:`segments_from_bins` as a map, which the streaming kernel
-        applies as it goes (``railslosh.engine.stream.stream(targets=...)``)."""
+        none: the sums of every segment's windows as a map, which the streaming kernel applies
+        as it goes (``railslosh.engine.stream.stream(targets=...)``; the other paths sum the
+        bins afterwards with :func:`railslosh.engine.stream.sum_into_targets`)."""
         out = np.full((self.n_bins, self.layout.n_wheels), -1, dtype=np.int64)
         for w, groups in enumerate(self._bins[2]):
             for s0, s1, b0, L in groups:
                 out[b0 : b0 + (s1 - s0) * L, w] = np.repeat(np.arange(s0, s1), L)
-        return out
-
-    @property
-    def _identity(self) -> bool:
-        """One wheel: every segment is one bin (the bins are the segments)."""
-        return self.n_bins == self.n_segments and self._bins[2] == (((0, self.n_segments, 0, 1),),)
-
-    def segments_from_bins(
-        self, bins: np.ndarray, scale: float = 1.0, *, overwrite_bins: bool = False
-    ) -> np.ndarray:
-        """(..., n_bins) -> (..., n_segments): the sum over each segment's windows, times
-        ``scale`` (the cars of the train), in one new array (or, with ``overwrite_bins``
-        and one wheel, in ``bins`` itself).
-
-        One wheel: the bins are the segments (times ``scale``).  Several: per wheel and
-        group of equal windows, the window sums over a (..., segments, L) view of the bins
-        (``matmul`` with ones), added wheel by wheel -- O(bins x wheels) operations."""
-        bins = np.asarray(bins, dtype=float)
-        if bins.shape[-1] != self.n_bins:
-            raise ParameterError(f"bins have {bins.shape[-1]} columns, the plan {self.n_bins}")
-        if self._identity:
-            if overwrite_bins and bins.flags.writeable:
-                if scale != 1.0:
-                    bins *= scale
-                return bins
-            return bins * scale if scale != 1.0 else bins.copy()
-        lead = bins.shape[:-1]
-        out = np.empty(lead + (self.n_segments,))
-        tmp = np.empty_like(out) if len(self._bins[2]) > 1 else out
-        for w, groups in enumerate(self._bins[2]):
-            dst = out if w == 0 else tmp  # wheel 0 straight into out, the others added
-            for s0, s1, b0, L in groups:
-                win = bins[..., b0 : b0 + (s1 - s0) * L]
-                if L == 1:
-                    dst[..., s0:s1] = win
-                else:  # (matmul into a given array: the fastest window sum, ~2x einsum)
-                    np.matmul(win.reshape(*lead, s1 - s0, L), np.ones(L), out=dst[..., s0:s1])
-            if w > 0:
-                out += tmp
-        if scale != 1.0:
-            out *= scale
         return out
 
     def segments_from_history(self, force: np.ndarray, exponent: np.ndarray) -> np.ndarray:
