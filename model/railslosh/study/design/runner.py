@@ -129,10 +129,26 @@ def wheel_offsets(model: Mapping) -> tuple[float, ...]:
 def _run(
     track, sub: xr.Dataset, fixed: dict, model: dict, backend: str, profile: bool
 ) -> xr.Dataset:
-    from railslosh.damage.batch import damage_batch
+    """One group of runs: their inputs, the range check, the simulation, then what failed
+    or lost a wheel's contact, and the flags ``stable`` (computed), ``valid``, ``failure``."""
+    params, run_q, table1 = _inputs(sub, fixed)
+    ok, reason = _in_range(params, run_q)
+    res = _simulate(track, params, run_q, ok, table1, model, backend, profile)
+    unstable = ~res["stable"].values.astype(bool) & ok
+    reason[unstable] = "unstable system (roll stiffness below the gravity overturning moment)"
+    ok &= ~unstable
+    for name in res.data_vars if not ok.all() else ():  # (all succeeded: nothing to mask)
+        if "run" in res[name].dims and res[name].dtype.kind == "f" and name not in sub.data_vars:
+            res[name] = res[name].where(xr.DataArray(ok, dims="run"))
+    valid = _without_lift_off(res, ok, reason)
+    res.update(_flags(sub, ok, valid, reason))  # one merge
+    return res
 
+
+def _inputs(sub: xr.Dataset, fixed: dict) -> tuple[dict, dict, dict]:
+    """The runs' vehicle parameters and run quantities (sampled, else fixed, else Table 1's
+    or the registry's default), and Table 1."""
     fixed = dict(fixed)
-
     n = sub.sizes["run"]
     run_q = {
         name: np.full(n, float(fixed.pop(name, s.default)))
@@ -148,6 +164,12 @@ def _run(
             continue
         target = run_q if name in RUN_QUANTITIES else params
         target[name] = sub[name].values.astype(float)
+    return params, run_q, table1
+
+
+def _in_range(params: dict, run_q: dict) -> tuple[np.ndarray, np.ndarray]:
+    """Which runs have every input in its registry range, and why the others do not."""
+    n = len(next(iter(params.values())))
     reason = np.array([""] * n, dtype=object)
     ok = np.ones(n, dtype=bool)
     for name, vals in params.items():
@@ -158,11 +180,18 @@ def _run(
         bad = INPUTS[name].out_of_range(vals)
         reason[bad & ok] = f"{name} outside allowed range"
         ok &= ~bad
+    return ok, reason
+
+
+def _simulate(track, params, run_q, ok, table1, model, backend, profile) -> xr.Dataset:
+    """damage_batch of the runs, the out-of-range ones on Table 1's values (masked later)."""
+    from railslosh.damage.batch import damage_batch
+
     safe = {k: np.where(ok, v, table1[k]) for k, v in params.items()}
     speed, expo = (
         np.where(ok, run_q[k], RUN_QUANTITIES[k].default) for k in ("speed_kmh", "damage_exponent")
     )
-    res = damage_batch(
+    return damage_batch(
         track,
         safe,
         speed_kmh=speed,
@@ -180,14 +209,13 @@ def _run(
         cant_roll=bool(model["cant_roll"]),
         channels=tuple(model.get("channels") or ()),
     )
-    unstable = ~res["stable"].values.astype(bool) & ok
-    reason[unstable] = "unstable system (roll stiffness below the gravity overturning moment)"
-    ok &= ~unstable
-    for name in res.data_vars if not ok.all() else ():  # (all succeeded: nothing to mask)
-        if "run" in res[name].dims and res[name].dtype.kind == "f" and name not in sub.data_vars:
-            res[name] = res[name].where(xr.DataArray(ok, dims="run"))
+
+
+def _without_lift_off(res: xr.Dataset, ok: np.ndarray, reason: np.ndarray) -> np.ndarray:
+    """The computed runs whose wheels kept their contact (past lift-off the damage measures
+    do not hold); the reason of the others names the rail and the station."""
     valid = ok.copy()
-    if "lift_off" in res:  # computed, but past lift-off the damage measures do not hold
+    if "lift_off" in res:
         lifted = res["lift_off"].values > 0
         for r, rail in enumerate(res["rail"].values):
             at = res["unloading_station"].values[:, r]
@@ -196,10 +224,12 @@ def _run(
                 where = f" at {at[i]:.0f} m" if np.isfinite(at[i]) else ""
                 reason[i] = f"wheel lift-off on the {rail} rail{where}"
             valid &= ~new
-    more = {
-        name: sub[name].reset_coords(drop=True).variable  # the sampled values, not
-        for name in sub.data_vars
-    }  # the substitutes
+    return valid
+
+
+def _flags(sub: xr.Dataset, ok, valid, reason) -> dict:
+    """The sampled values (not the substitutes) and the runs' flags, as variables."""
+    more = {name: sub[name].reset_coords(drop=True).variable for name in sub.data_vars}
     more["stable"] = xr.Variable(
         "run",
         ok,
@@ -218,8 +248,7 @@ def _run(
         reason.astype(str),
         {"long_name": "why the run failed or is invalid (empty if it is valid)"},
     )
-    res.update(more)  # one merge
-    return res
+    return more
 
 
 def _same(a, b) -> bool:
