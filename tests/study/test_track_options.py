@@ -131,3 +131,24 @@ def test_osm_export_needs_its_line_name_in_the_check():
         tiny_config(tracks=[{"file": str(OSM), "line_name": "Traisentalbahn"}]), SCHEMA
     )
     assert track_entries(cfg)[0]["options"]["line_name"] == "Traisentalbahn"
+
+
+def test_origin_georeferences_a_local_track_for_its_geojson():
+    """tracks[i].origin (lon, lat, bearing of the first heading) makes a local track one with
+    a place on the Earth: it joins the tracks that get segments.geojson; a bad one is refused
+    with one line naming the key."""
+    from railslosh.study.config import geographic_tracks, track_origins
+
+    cfg = tiny_config(
+        tracks=[{"file": PAPER, "origin": {"lon": 9.3767, "lat": 47.4245, "bearing_deg": 30}},
+                "tracks/main-line.yaml"]
+    )  # fmt: skip
+    study = validate_study(cfg, SCHEMA)
+    assert geographic_tracks(study) == ["paper-path"]
+    assert track_origins(study) == {
+        "paper-path": {"lon": 9.3767, "lat": 47.4245, "bearing_deg": 30},
+        "main-line": None,
+    }
+    bad = tiny_config(tracks=[{"file": PAPER, "origin": {"lon": 9.3767, "lat": 95}}])
+    with pytest.raises(UserError, match=r"tracks\[0\]\.origin\.lat"):
+        validate_study(bad, SCHEMA)

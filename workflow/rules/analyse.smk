@@ -63,6 +63,8 @@ rule geojson:
     resources:
         mem_mb=2000,
         runtime=10,
+    params:
+        origin=lambda wildcards: TRACK_ORIGIN.get(wildcards.track),
     script:
         "../scripts/geojson.py"
 

@@ -56,6 +56,8 @@ TRACK_OPTIONS = {e["name"]: e["options"] for e in study_config.track_entries(STU
 SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
 # the tracks with a place on the Earth (lon/lat input): they get segments.geojson
 GEOGRAPHIC = study_config.geographic_tracks(STUDY)
+# a local track's georeference (tracks[i].origin), None for the others
+TRACK_ORIGIN = study_config.track_origins(STUDY)
 # the figures' formats: PNG, and an SVG copy of each with figures.svg
 FIGURE_FORMATS = ["png", "svg"] if STUDY["figures"]["svg"] else ["png"]
 SCENARIO_FIGURES = [

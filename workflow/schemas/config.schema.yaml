@@ -42,6 +42,15 @@ properties:
         allow_reverse_cant: {type: boolean}
         cant: {enum: [from_file, design_rule, none], description: "this track's cant (docs/tracks.md)"}
         design_speed_kmh: {type: [number, "null"], exclusiveMinimum: 0, description: "the line's speed (km/h) for cant: design_rule"}
+        origin:
+          type: object
+          additionalProperties: false
+          required: [lon, lat]
+          description: "georeference a track in local metres: the WGS84 lon/lat (degrees) of its start and the bearing of its first heading (degrees clockwise from north); it then gets segments.geojson"
+          properties:
+            lon: {type: number, minimum: -180, maximum: 180}
+            lat: {type: number, exclusiveMinimum: -90, exclusiveMaximum: 90}
+            bearing_deg: {type: number, default: 0}
     description: "track files (any format of docs/tracks.md; a track's name is its file stem) or scenarios {file, name, irregularity, and track options of their own} (docs/workflow.md)"
   track_options:
     type: object

@@ -24,7 +24,7 @@ def main(snakemake):
             fc = {"type": "FeatureCollection", "features": [], "refused": fld.attrs["refused"]}
             atomic_write_text(out, json.dumps(fc) + "\n")
         else:
-            fc = geojson(fld, path=out)
+            fc = geojson(fld, path=out, origin=snakemake.params.origin)
         log.info("wrote %s (%d features)", out, len(fc["features"]))
 
 

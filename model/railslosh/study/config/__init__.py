@@ -25,6 +25,7 @@ from railslosh.study.config.tracks import (
     track_entries,
     track_irregularities,
     track_names,
+    track_origins,
 )
 
 __all__ = [
@@ -44,5 +45,6 @@ __all__ = [
     "track_entries",
     "track_irregularities",
     "track_names",
+    "track_origins",
     "validate_study",
 ]

@@ -76,8 +76,15 @@ def track_entries(cfg: Mapping) -> list[dict]:
             name = str(entry.get("name", default))
         else:
             path, irr, name = str(entry), study_irr, Path(str(entry)).stem
+        origin = entry.get("origin") if isinstance(entry, Mapping) else None
         out.append(
-            {"name": name, "file": path, "irregularity": irr, "options": {**study_opts, **own}}
+            {
+                "name": name,
+                "file": path,
+                "irregularity": irr,
+                "options": {**study_opts, **own},
+                "origin": None if origin is None else {"bearing_deg": 0.0, **origin},
+            }
         )
     return out
 
@@ -184,9 +191,17 @@ def _check_options(cfg: Mapping, entry: dict, where: str, fail) -> None:
 
 
 def geographic_tracks(cfg: Mapping) -> list[str]:
-    """The study's tracks whose file places them on the Earth (GeoJSON/OSM, lon/lat): the
-    tracks that get an RFC 7946 ``segments.geojson``."""
-    return [name for name, file in track_names(cfg).items() if _geographic(file)]
+    """The study's tracks with a place on the Earth: a file in lon/lat (GeoJSON/OSM) or an
+    entry with an ``origin`` (a local track georeferenced): the tracks that get an RFC 7946
+    ``segments.geojson``."""
+    return [
+        e["name"] for e in track_entries(cfg) if e["origin"] is not None or _geographic(e["file"])
+    ]
+
+
+def track_origins(cfg: Mapping) -> dict[str, dict | None]:
+    """name -> the georeference of a local track (``origin``), or None."""
+    return {e["name"]: e["origin"] for e in track_entries(cfg)}
 
 
 def _geographic(file) -> bool:
