@@ -13,6 +13,8 @@ Two paths give the same numbers: :func:`damage` from a full ``simulate`` result,
 
 from __future__ import annotations
 
+import logging
+import time
 from collections.abc import Mapping
 from functools import lru_cache
 
@@ -30,6 +32,13 @@ from railslosh.quantities.inputs import RUN_QUANTITIES
 from railslosh.simulation.lead_in import DEFAULT_LEAD_IN
 from railslosh.simulation.response import run_coords
 from railslosh.simulation.setup import as_track, prepare_batch
+
+log = logging.getLogger(__name__)
+
+
+def _lap(t0: float) -> float:
+    return time.perf_counter() - t0
+
 
 __all__ = [
     "LAYOUTS",
@@ -357,7 +366,16 @@ def damage_batch(
         channels=tuple(channels),
     )
     trk = as_track(track)
+    t0 = time.perf_counter()
     meas, stable, plan, p, v_kmh, n_runs = stream_measures(trk, params, cargo="sloshing", **kw)
+    n = int(np.size(v_kmh))
+    log.info(
+        "%d runs x %d stations, the sloshing cargo in %.1f s; its %d reference cargoes next",
+        n,
+        trk.n_stations,
+        _lap(t0),
+        len(references),
+    )
     batched = n_runs is not None
     invalidate_lift_off(meas)
     extra = {}

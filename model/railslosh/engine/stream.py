@@ -63,7 +63,9 @@ forces become non-finite (an unstable system) gets NaN bins and extremes.
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import time
 
 import numpy as np
 
@@ -227,6 +229,33 @@ def damage_method(isa: str | None = None) -> str:
     return DAMAGE_METHOD.get(isa, "station")
 
 
+def _compiled(module) -> int:
+    """How many compiled specialisations the module's numba dispatchers hold."""
+    return sum(len(v.overloads) for v in vars(module).values() if hasattr(v, "overloads"))
+
+
+@contextlib.contextmanager
+def _first_use(module, co, method: str):
+    """Log once per kernel shape (in this process) that it was compiled, or loaded from
+    numba's cache, and how long the call took with it: a cold first call is mostly the
+    compilation (docs/engine.md)."""
+    before = _compiled(module)
+    t0 = time.perf_counter()
+    yield
+    if _compiled(module) > before:
+        ns, m, nsig = co["y0"].shape[0], *co["gains"].shape[:2]
+        log.info(
+            "engine: compiled (or loaded from numba's cache) the kernel for %d states, %d "
+            "inputs of %d signals, damage %s; this first call took %.1f s for %d runs",
+            ns,
+            m,
+            nsig,
+            method,
+            time.perf_counter() - t0,
+            co["n"].size,
+        )
+
+
 def stream(
     system: System,
     disc: Discrete,
@@ -275,16 +304,18 @@ def stream(
     co = stream_coefficients(system, disc, x0, excitation, exponent, scale)
     used = "station"
     if numba and kernels().supports(co) and power == "local":
-        bins, fmax, fmin, fails = kernels_local().stream(
-            co, signals, bin_of_step, n_bins, targets, n_out
-        )
+        with _first_use(kernels_local(), co, "by periods"):
+            bins, fmax, fmin, fails = kernels_local().stream(
+                co, signals, bin_of_step, n_bins, targets, n_out
+            )
         targets = None  # summed into their targets in the kernel
         used = "local"
         if info is not None:
             info["periods"] = 2 * co["n"].size * kernels_local().n_periods(bin_of_step)
             info["fallback"] = int(fails.sum())
     elif numba and kernels().supports(co):
-        bins, fmax, fmin = kernels().stream(co, signals, bin_of_step, n_bins, targets, n_out)
+        with _first_use(kernels(), co, "per station"):
+            bins, fmax, fmin = kernels().stream(co, signals, bin_of_step, n_bins, targets, n_out)
         targets = None  # summed into their targets in the kernel
     else:
         if numba:

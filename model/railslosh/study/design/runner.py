@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -18,6 +19,8 @@ from railslosh.quantities.inputs import (
 )
 from railslosh.quantities.outputs import UNLOADING_LIMIT
 from railslosh.simulation.lead_in import DEFAULT_LEAD_IN
+
+log = logging.getLogger(__name__)
 
 #: factors that split a chunk into groups (their values go to the model or the track)
 GROUPING = set(CATEGORICAL) | set(IRREGULARITY_FACTORS)
@@ -90,7 +93,9 @@ def run_chunk(
     # for its irregular tracks): their indices there are zero
     keys = list(zip(*columns.values(), strict=True)) if columns else [()] * n
     parts, where = [], []
-    for key in dict.fromkeys(keys):
+    groups = list(dict.fromkeys(keys))
+    done = 0
+    for g, key in enumerate(groups):
         idx = np.flatnonzero([k == key for k in keys])
         where.append(idx)
         choice = dict(zip(columns, key, strict=True))
@@ -109,6 +114,9 @@ def run_chunk(
         m = {**model, **{k: v for k, v in choice.items() if k not in ("class", "seed")}}
         part = _run(trk, sub.isel(run=idx), fixed, m, backend, profile)
         parts.append(part.assign_coords(run=sub["run"].values[idx]))
+        done += idx.size
+        if len(groups) > 1:
+            log.info("group %d of %d (%s): %d of %d runs done", g + 1, len(groups), choice, done, n)
     if len(parts) == 1:
         return parts[0]
     res = place_runs(parts, where, n)  # (= concat, then sortby run: one pass, no copies)
