@@ -63,7 +63,7 @@ def source_text(file: str) -> str:
     else:
         what = "a table of stations (CSV)"
     licence = _provenance_licence(path)
-    if licence and licence.lower() not in what.lower():
+    if licence and "openstreetmap" not in what.lower() and licence.lower() not in what.lower():
         what += f"; licence: {licence}"
     return f"`{file}`: {what}."
 
