@@ -50,6 +50,7 @@ def effect(rep, ref, speed, damping, law, grid="paper"):
 # ----------------------------------------------------------------------------- generation
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_coarse_generation_records_its_timings(rep):
     # the time itself is a benchmark's business (benchmarks/README.md), not a test's
@@ -58,6 +59,7 @@ def test_coarse_generation_records_its_timings(rep):
     assert all(np.isfinite(v) and v >= 0 for v in t.values())
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_every_figure_png_and_svg_written(rep):
     for stem in paper.FIGURES:
@@ -89,6 +91,7 @@ REQUIRED_ROWS = [
 ]
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_table_has_a_row_for_each_required_quantity(rep):
     text = (rep.out / "paper-reproduction.md").read_text()
@@ -142,6 +145,7 @@ def test_script_help():
 # ----------------------------------------------------------------------------- qualitative claims
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 @pytest.mark.parametrize("ref", ["damped", "frozen"])
 def test_fourth_law_effect_larger_than_third(rep, ref):
@@ -151,6 +155,7 @@ def test_fourth_law_effect_larger_than_third(rep, ref):
             assert e4 > e3 > 0, (ref, v, c, e3, e4)
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 @pytest.mark.parametrize("ref", ["damped", "frozen"])
 def test_effect_larger_at_70_than_30(rep, ref):
@@ -159,6 +164,7 @@ def test_effect_larger_at_70_than_30(rep, ref):
             assert effect(rep, ref, 70.0, c, n) > effect(rep, ref, 30.0, c, n)
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_heavy_damping_smaller_effect_than_light_against_damped(rep):
     for n in (3, 4):
@@ -168,6 +174,7 @@ def test_heavy_damping_smaller_effect_than_light_against_damped(rep):
         assert heavy < medium < light
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_ratio4_close_to_ratio3_power_four_thirds(rep):
     # one contact point: both ratios come from the same force extremes, D ~ F^n
@@ -177,6 +184,7 @@ def test_ratio4_close_to_ratio3_power_four_thirds(rep):
     np.testing.assert_allclose(r4, r3 ** (4 / 3), rtol=0.03)
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_damped_reference_keeps_the_static_liquid_shift(rep):
     # deep in the 229 m arc (quasi-static) the sloshing and damped forces agree, frozen does not
@@ -190,6 +198,7 @@ def test_damped_reference_keeps_the_static_liquid_shift(rep):
     assert phi == pytest.approx(a / G, rel=0.1)
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_abrupt_curvature_changes_excite_more_sloshing(rep):
     """Steps in curvature excite the slosh and roll modes: more effect where the run is valid;
@@ -214,6 +223,7 @@ def test_abrupt_curvature_changes_excite_more_sloshing(rep):
             assert np.isnan(effect(rep, "damped", 70.0, c, n, grid="abrupt"))
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_batch_and_history_paths_agree(rep):
     # the streaming damage_batch and damage() on the full force histories give the same
@@ -228,6 +238,7 @@ def test_batch_and_history_paths_agree(rep):
                 )
 
 
+@pytest.mark.slow  # the coarse paper reproduction (11 s, once)
 @needs_modal
 def test_tank_car_layout_smooths_hot_spots(rep):
     g, t = rep.grids["paper"], rep.grids["tank-car"]

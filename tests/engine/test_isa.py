@@ -100,6 +100,7 @@ def _host_has_avx2():
     return "+avx2" in f and "+fma" in f
 
 
+@pytest.mark.slow  # builds the kernels for two targets in subprocesses
 @pytest.mark.parametrize("build", ["avx2", "native"])
 def test_power_and_damage_on_each_target(builds, build):
     if build == "avx2" and not _host_has_avx2():
@@ -124,6 +125,7 @@ def test_power_and_damage_on_each_target(builds, build):
         assert info[f"{tag}_station"] == "station" and info[f"{tag}_local"] == "local"
 
 
+@pytest.mark.slow  # builds the kernels for two targets in subprocesses
 def test_forces_of_the_two_targets_agree_to_rounding(builds):
     """The recursion has no fused multiply-add, so the two builds' extremes agree to the last
     bit in practice; asserted to 4 units of rounding (two compilations may contract
@@ -141,6 +143,7 @@ def test_forces_of_the_two_targets_agree_to_rounding(builds):
         )
 
 
+@pytest.mark.slow  # compiles the kernels for skylake-avx512
 def test_avx512_build_is_packed(tmp_path):
     """Compiled for skylake-avx512 (run only where the host has it): 512-bit vectors, the power's
     exponent by the packed int64 conversion (vcvtqq2pd), no scalar conversion in any loop."""

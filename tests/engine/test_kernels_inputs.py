@@ -146,6 +146,7 @@ def test_several_inputs_match_history_without_lift_off(cargo):
     np.testing.assert_allclose(fmin[:, 1], (W - z).min(1), rtol=1e-10)
 
 
+@pytest.mark.slow  # compiles a kernel shape
 def test_shapes_outside_the_kernel_fall_back(caplog):
     """Shapes the compiled kernels do not take run in numpy, and say so in the log."""
     from railslosh.engine import kernels

@@ -135,6 +135,7 @@ def test_map_caption_names_the_plan_coordinates(plan, says, never):
     assert says in out and never not in out and "line" in out
 
 
+@pytest.mark.slow  # runs Snakemake end to end
 def test_html_report_of_the_tiny_study(tiny_study, tmp_path):
     """The landing page holds the conclusions, the figures are filed per track."""
     from conftest import snakemake
