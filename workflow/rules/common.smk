@@ -7,6 +7,7 @@ from pathlib import Path
 from railslosh.errors import UserError
 from railslosh.study import config as study_config
 from railslosh.study.methods import method_of
+from railslosh.track import formats as track_formats
 from railslosh.study.config import sampling as study_sampling
 
 SCHEMA = Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml"
@@ -129,17 +130,10 @@ def study_figure(fig, caption, kind):
 
 def plan_kind(track):
     """The kind of plan view of a track, which the maps' captions name: geographic for a
-    track read from GeoJSON (WGS84 lon/lat, maps north up), else local (the plan is
-    integrated from the curvature)."""
-    path = Path(TRACKS[track])
-    if path.suffix.lower() == ".geojson":
-        return "geographic"
-    if path.suffix.lower() == ".json" and path.is_file():
-        with open(path, encoding="utf-8") as fh:
-            head = fh.read(4096)
-        if re.search(r'"type"\s*:\s*"(FeatureCollection|Feature|LineString)"', head):
-            return "geographic"
-    return "local"
+    track read from a file in lon/lat (GeoJSON: maps north up), else local (the plan is
+    integrated from the curvature; a track with an origin too: its maps stay local)."""
+    geographic = track_formats.is_geographic(TRACKS[track])
+    return "geographic" if geographic else "local"
 
 
 def study_targets():

@@ -1,8 +1,8 @@
 """Is a result file whole?  Cheap checks of the files a study ends with (no job reads them,
 so a damaged one would otherwise stay): GeoJSON and JSON parse, a PNG ends with its IEND
 chunk, an SVG with ``</svg>``, a CSV has rows of one width (``#`` lines are comments) and a
-final newline, a Markdown
-report is UTF-8, ends with a newline, closes its code blocks and holds its last section.
+final newline, a Markdown report is UTF-8, ends with a newline, closes its code blocks and
+holds its last section.
 
 Only the standard library: the workflow runs these while it builds the DAG.  The files are
 written atomically (:mod:`railslosh.io.atomic`), so a file that fails here was damaged

@@ -18,6 +18,7 @@ Adding a format: write its reader (``railslosh/track/<name>.py``) and add one ``
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import import_module
@@ -108,11 +109,25 @@ def suffixes() -> tuple[str, ...]:
     return tuple(out)
 
 
-def geographic_suffixes() -> tuple[str, ...]:
-    """The suffixes whose every file is geographic (lon/lat)."""
-    return tuple(
-        s for s in suffixes() if all(f.geographic for f in FORMATS.values() if s in f.suffixes)
-    )
+def is_geographic(path) -> bool:
+    """Whether the track file is in WGS84 lon/lat (a geographic format), without numpy and
+    without parsing it whole: by suffix, and for a suffix that a geographic and a local
+    format share (``.json``) by the first 4 KiB (a GeoJSON ``type``, no TTOBench
+    ``curvatures``)."""
+    path = Path(path)
+    ext = path.suffix.lower()
+    formats = [f for f in FORMATS.values() if ext in f.suffixes]
+    if not any(f.geographic for f in formats):
+        return False
+    if all(f.geographic for f in formats):
+        return True
+    try:
+        with open(path, encoding="utf-8-sig", errors="replace") as fh:
+            head = fh.read(4096)
+    except OSError:
+        return False
+    types = "|".join(GEOJSON_TYPES)
+    return bool(re.search(rf'"type"\s*:\s*"({types})"', head)) and '"curvatures"' not in head
 
 
 def allowed() -> str:

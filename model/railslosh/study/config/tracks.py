@@ -30,8 +30,6 @@ from railslosh.track import formats as track_formats
 
 #: suffixes of the track readers (docs/tracks.md)
 TRACK_SUFFIXES = track_formats.suffixes()
-#: the track formats in WGS84 lon/lat (the readers keep the source polyline)
-GEOGRAPHIC_SUFFIXES = track_formats.geographic_suffixes()
 #: a track's name becomes a folder and a wildcard value
 TRACK_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 #: names of the study's own files and folders beside the tracks' folders in
@@ -205,7 +203,7 @@ def track_origins(cfg: Mapping) -> dict[str, dict | None]:
 
 
 def _geographic(file) -> bool:
-    return Path(str(file)).suffix.lower() in GEOGRAPHIC_SUFFIXES
+    return track_formats.is_geographic(file)
 
 
 def scenario_pairs(cfg: Mapping) -> list[tuple[str, str]]:

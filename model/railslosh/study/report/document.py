@@ -211,9 +211,7 @@ def scenarios_section(pair_list, indices_paths, labels, figure, report_path) -> 
         return []
     indices = {}
     for name in {n for pair in pair_list for n in pair}:
-        sp = next(p for p in indices_paths if Path(p).parent.name == name)
-        with xr.open_dataset(sp) as ind:
-            indices[name] = ind.load()
+        indices[name] = _load(_by_track(indices_paths, name))
     table = side_by_side(pair_list, indices, labels)
     if not table:
         return []
@@ -307,8 +305,11 @@ def write_report(
     an appendix and the configuration.  ``sections``: Markdown lines put before the
     appendix (e.g. where the doubling of sampling.until_ci stopped,
     :func:`railslosh.study.analysis.stopping.stopping_lines`)."""
-    from railslosh.study.design.samples import problem_of
-    from railslosh.study.report.headline import summary_table, track_headline
+    from railslosh.study.report.headline import (
+        peak_relative_damage,
+        summary_table,
+        track_headline,
+    )
 
     path = Path(path)
     rel = os.path.relpath(figure_dir, path.parent)
@@ -317,17 +318,17 @@ def write_report(
     heads, blocks, appendix = {}, [], []
     first = None
     for name in tracks:
-        runs = _load(_by_track(runs_paths, name))
+        rp = _by_track(runs_paths, name)
+        runs = _load(rp, drop=("damage_profile",))  # the profiles only for the peak
+        with xr.open_dataset(rp) as lazy:
+            peak = peak_relative_damage(lazy)
+            peak = None if peak is None else peak.load()
         ind = _load(_by_track(indices_paths, name))
         field = _load(_by_track(field_paths, name))
         track = _load(_by_track(track_paths, name))
         first = first or runs
-        try:
-            names = problem_of(ind)["names"] if "problem" in ind.attrs else None
-        except (KeyError, ValueError):
-            names = None
-        names = names or [str(p) for p in ind["parameter"].values]
-        heads[name] = track_headline(runs, field, names)
+        names = [str(p) for p in ind["parameter"].values]
+        heads[name] = track_headline(runs, field, names, peak=peak)
         blocks.append(
             track_section(
                 name, tracks[name], runs, field, track, heads[name],

@@ -98,15 +98,17 @@ def effects(runs: xr.Dataset, y: np.ndarray, names, ok: np.ndarray, k: int = 3) 
     return out[:k]
 
 
-def track_headline(runs: xr.Dataset, field: xr.Dataset | None, names) -> dict:
-    """The headline numbers of one track (see the module doc)."""
+def track_headline(runs: xr.Dataset, field: xr.Dataset | None, names, peak=None) -> dict:
+    """The headline numbers of one track (see the module doc); ``peak``: the runs' peak
+    relative damage if already at hand (:func:`peak_relative_damage`), so that ``runs``
+    need not hold the profiles."""
     ok = _valid(runs)
     h: dict = {"runs": int(runs.sizes["run"]), "valid": int(ok.sum())}
     for ref in ("frozen", "damped"):
         key = f"sloshing_effect_{ref}"
         if key in runs:
             h[f"extra_{ref}"] = worse_rail(runs[key], ok)
-    peak = peak_relative_damage(runs)
+    peak = peak_relative_damage(runs) if peak is None else peak
     if peak is not None:
         h["peak"] = worse_rail(peak, ok)
         if h["peak"] is not None:
