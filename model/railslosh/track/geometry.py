@@ -66,6 +66,14 @@ class Track:
     #: which cant the track carries: "from_file", "none" or "design_rule at V km/h"
     #: (the per-track option ``cant``, :mod:`railslosh.track.cant`)
     cant_source: str = "from_file"
+    #: (n_stations,) line speed limit in m/s at each station, NaN where the source gives
+    #: none (its fallback is the study's, :mod:`railslosh.track.speed`); None: the source has
+    #: no limits at all (the paper's case: one constant speed per run)
+    speed_limit: np.ndarray | None = None
+    #: stations (m, ascending, within the track) where the source has a scheduled stop
+    stops: tuple[float, ...] = ()
+    #: where the limits came from and their fallbacks, for ``track info`` and the report
+    speed_limit_source: str = ""
 
     def __post_init__(self) -> None:
         ds = float(self.ds)
@@ -101,6 +109,25 @@ class Track:
                 f"track {self.name!r}: |cant| reaches {worst:.4g} m; "
                 f"allowed is at most {MAX_CANT} m"
             )
+        if self.speed_limit is not None:
+            lim = np.array(self.speed_limit, dtype=float)
+            if lim.shape != (n,):
+                raise TrackError(
+                    f"track {self.name!r}: speed_limit has shape {lim.shape} for {n} stations"
+                )
+            known = lim[np.isfinite(lim)]
+            if np.any(known <= 0) or np.any(np.isinf(lim)):
+                raise TrackError(
+                    f"track {self.name!r}: speed_limit must be positive m/s (NaN where unknown)"
+                )
+            lim.setflags(write=False)
+            object.__setattr__(self, "speed_limit", lim)
+        stops = tuple(float(x) for x in self.stops)
+        if any(not (0.0 <= x <= grid[-1]) for x in stops) or list(stops) != sorted(stops):
+            raise TrackError(
+                f"track {self.name!r}: stops must be ascending stations within 0..{grid[-1]:g} m"
+            )
+        object.__setattr__(self, "stops", stops)
         object.__setattr__(self, "ds", ds)
         object.__setattr__(self, "estimated", bool(self.estimated))
         for key, a in arrays.items():

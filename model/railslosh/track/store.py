@@ -22,6 +22,19 @@ def track_dataset(track: Track) -> xr.Dataset:
             track.lonlat[:, 1],
             {"units": "degrees_north", "long_name": "latitude of the source polyline"},
         )
+    if track.speed_limit is not None:
+        ds["speed_limit"] = (
+            "station",
+            track.speed_limit,
+            {"units": "m s-1", "long_name": "line speed limit (NaN: none given)"},
+        )
+    if track.stops:
+        ds["stop"] = (
+            "stop",
+            np.asarray(track.stops, dtype=float),
+            {"units": "m", "long_name": "station of a scheduled stop"},
+        )
+    ds.attrs["speed_limit_source"] = track.speed_limit_source
     return ds
 
 
@@ -89,4 +102,7 @@ def read_track_netcdf(path) -> Track:
         estimated=bool(ds.attrs.get("estimated", 0)),
         cant_source=str(ds.attrs.get("cant_source", "from_file")),
         lonlat=np.stack([ds["lon"].values, ds["lat"].values], axis=1) if "lon" in ds else None,
+        speed_limit=ds["speed_limit"].values if "speed_limit" in ds else None,
+        stops=tuple(ds["stop"].values) if "stop" in ds else (),
+        speed_limit_source=str(ds.attrs.get("speed_limit_source", "")),
     )
