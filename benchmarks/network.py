@@ -1,0 +1,241 @@
+"""A whole OpenStreetMap network as one study, timed (issue 23): ``benchmarks/results/network.json``.
+
+    .venv/bin/python benchmarks/network.py                 # the study + its scaling, ~25 min
+    .venv/bin/python benchmarks/network.py --only main     # the n = 512 study alone
+
+The study: every main and branch line of at least 2 km of the St. Poelten export in
+``../shared/tracks/osm-st-poelten/`` (the benchmark stops with a message where it is absent),
+as one ``tracks:`` entry ``{network: ..., select: {...}}``, at ``sampling.n = 512`` with the
+default study's parameters (those of ``config.yaml``; the irregularity factors left out: the
+network's tracks are smooth, and the factors would only add runs with zero indices), the
+default model, field and analysis settings, ``snakemake --cores 2`` to the report.
+
+Measured, per study (``main``; ``half_lines``: every other line; ``half_n``: n = 256):
+
+* ``wall_s``: the whole ``snakemake`` run, cold numba cache as a fresh install leaves it;
+* ``peak_rss_gib``: the largest peak resident set of any process of the run (the jobs'
+  Python processes and Snakemake itself; ``getrusage(RUSAGE_CHILDREN).ru_maxrss``), and
+  ``peak_rss_by_rule_gib`` sampled per job process every 0.2 s (psutil);
+* ``engine_s``: the engine-only time, the simulate jobs' run-station-cargo steps (from their
+  logs) at the engine benchmark's ns per sample-step (``engine.json``, 2 threads) -- at
+  variable speed its ``engine_ns_per_sample_step_profile``; ``wall_over_engine``;
+* ``job_seconds``: the job bodies' time per rule (their logs' "done in"), and
+  ``overhead_core_s_per_track``: the core-seconds of every job but the engine's own time,
+  per track (2 x wall - engine time on 2 cores, over the tracks);
+* ``scaling``: wall(main) / wall(half_lines) and wall(main) / wall(half_n) (target <= 2.2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from study import clear_numba_cache, engine_steps, job_seconds  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geojson"
+RESULTS = ROOT / "benchmarks" / "results"
+STUDY = "network"
+
+
+def study_config(n: int, lines: list[str] | None, network: Path) -> dict:
+    base = yaml.safe_load((ROOT / "config.yaml").read_text())
+    params = {k: v for k, v in base["parameters"].items() if not k.startswith("irregularity_")}
+    select = {"usage": ["main", "branch"], "min_length_m": 2000}
+    if lines is not None:
+        select["lines"] = lines
+    cfg = {k: v for k, v in base.items() if k not in ("tracks", "paper", "study", "parameters")}
+    cfg.update(
+        {
+            "study": STUDY,
+            "tracks": [{"network": str(network), "select": select, "cant": "design_rule"}],
+            "parameters": params,
+            "sampling": {**base["sampling"], "n": n},
+            "paper": {"enabled": False},
+        }
+    )
+    return cfg
+
+
+class RssMonitor(threading.Thread):
+    """The peak RSS of every descendant process, by the rule its command line names."""
+
+    def __init__(self, pid: int, period: float = 0.2):
+        super().__init__(daemon=True)
+        self.pid, self.period, self.peak, self.stop = pid, period, {}, threading.Event()
+
+    def run(self):
+        import psutil
+
+        root = psutil.Process(self.pid)
+        while not self.stop.is_set():
+            try:
+                procs = [root, *root.children(recursive=True)]
+            except psutil.Error:
+                break
+            for p in procs:
+                try:
+                    rss, cmd = p.memory_info().rss, " ".join(p.cmdline())
+                except psutil.Error:
+                    continue
+                rule = _rule_of(cmd)
+                self.peak[rule] = max(self.peak.get(rule, 0), rss)
+            self.stop.wait(self.period)
+
+
+def _rule_of(cmd: str) -> str:
+    for part in cmd.split():
+        if part.endswith(".py") and "/scripts/" in part:
+            return Path(part).stem
+        if "tmp" in part and part.endswith(".py"):  # Snakemake's script wrapper
+            return Path(part).stem.split(".")[0].lstrip("tmp")
+    return "snakemake" if "snakemake" in cmd else "other"
+
+
+def run_study(wd: Path, cfg: dict, cores: int = 2) -> dict:
+    (wd / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    snakemake = Path(sys.executable).with_name("snakemake")
+    cmd = [str(snakemake), "--cores", str(cores), "--snakefile", str(ROOT / "Snakefile")]
+    cmd += ["--directory", str(wd), "--configfile", str(wd / "config.yaml")]
+    cleared = clear_numba_cache()
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, cwd=wd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    mon = RssMonitor(proc.pid)
+    mon.start()
+    out, _ = proc.communicate()
+    wall = time.perf_counter() - t0
+    mon.stop.set()
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    (wd / "snakemake.log").write_text(out)
+    if proc.returncode != 0:
+        sys.stderr.write(out[-4000:])
+        raise SystemExit(f"the study failed (exit {proc.returncode}); log: {wd / 'snakemake.log'}")
+    logs = wd / "results" / STUDY / "logs"
+    tracks = sorted(p.parent.name for p in (wd / "results" / STUDY).glob("*/runs.nc"))
+    km = 0.0
+    import xarray as xr
+
+    for t in tracks:
+        with xr.open_dataset(wd / "results" / STUDY / t / "track.nc") as ds:
+            km += float(ds["station"].values[-1]) / 1e3
+    with xr.open_dataset(wd / "results" / STUDY / tracks[0] / "runs.nc") as ds:
+        runs = int(ds.sizes["run"])
+    return {
+        "wall_s": round(wall, 1),
+        "cold_numba_cache": cleared > 0,
+        "tracks": len(tracks),
+        "track_names": tracks,
+        "km": round(km, 2),
+        "runs": runs,
+        "n": cfg["sampling"]["n"],
+        "engine_steps": engine_steps(logs),
+        "job_seconds": job_seconds(logs),
+        "peak_rss_gib": round(max(after.ru_maxrss, before.ru_maxrss) / 2**20, 3),
+        "peak_rss_by_rule_gib": {k: round(v / 2**30, 3) for k, v in sorted(mon.peak.items())},
+    }
+
+
+def summarise(res: dict, ns_per_step: float, cores: int = 2) -> dict:
+    engine_s = res["engine_steps"] * ns_per_step * 1e-9  # the benchmark's ns are on 2 threads
+    res["engine_s"] = round(engine_s, 1)
+    res["wall_over_engine"] = round(res["wall_s"] / engine_s, 2) if engine_s else None
+    over = cores * res["wall_s"] - cores * engine_s
+    res["overhead_core_s_per_track"] = round(over / max(res["tracks"], 1), 1)
+    return res
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", choices=("main", "half_lines", "half_n"), action="append")
+    ap.add_argument("--network", type=Path, default=SHARED)
+    ap.add_argument("--n", type=int, default=512)
+    ap.add_argument("--keep", type=Path, help="run the studies in this folder (kept)")
+    args = ap.parse_args(argv)
+    if not args.network.exists():
+        print(f"{args.network}: not found (the St. Poelten export of ../shared)", file=sys.stderr)
+        return 2
+    engine = json.loads((RESULTS / "engine.json").read_text())
+    ns = engine.get("engine_ns_per_sample_step_profile", engine["engine_ns_per_sample_step"])
+    out_path = RESULTS / "network.json"
+    out = json.loads(out_path.read_text()) if out_path.exists() else {}
+    cases = args.only or ["main", "half_lines", "half_n"]
+    with tempfile.TemporaryDirectory(prefix="railslosh-network-") as tmp:
+        base = args.keep or Path(tmp)
+        lines = None
+        for case in cases:
+            wd = base / case
+            wd.mkdir(parents=True, exist_ok=True)
+            n = args.n // 2 if case == "half_n" else args.n
+            if case == "half_lines":
+                all_lines = out.get("main", {}).get("lines") or _lines(args.network)
+                lines = all_lines[::2]
+            cfg = study_config(n, lines if case == "half_lines" else None, args.network)
+            print(f"{case}: n = {n}, lines = {lines if case == 'half_lines' else 'all'}", flush=True)
+            res = summarise(run_study(wd, cfg), ns)
+            res["lines"] = sorted({_line_of(wd, t) for t in res["track_names"]})
+            out[case] = res
+            print(json.dumps({k: v for k, v in res.items() if k != "track_names"}, indent=1))
+    if "main" in out:
+        m = out["main"]
+        scaling = {}
+        for case, key in (("half_lines", "lines_doubled"), ("half_n", "n_doubled")):
+            if case in out:
+                scaling[key] = round(m["wall_s"] / out[case]["wall_s"], 2)
+        out["scaling"] = {**scaling, "target": 2.2}
+        out["targets"] = {
+            "wall_s": {"value": m["wall_s"], "target": 600, "met": m["wall_s"] <= 600},
+            "peak_rss_gib": {"value": m["peak_rss_gib"], "target": 3, "met": m["peak_rss_gib"] <= 3},
+            "wall_over_engine": {
+                "value": m["wall_over_engine"],
+                "target": 3,
+                "met": (m["wall_over_engine"] or 99) <= 3,
+            },
+        }
+    out["cpu"] = _cpu()
+    out["engine_ns_per_sample_step_used"] = ns
+    out["date"] = time.strftime("%Y-%m-%dT%H:%M:%S+00:00", time.gmtime())
+    out_path.write_text(json.dumps(out, indent=2) + "\n")
+    print(f"wrote {out_path}")
+    return 0
+
+
+def _lines(network: Path) -> list[str]:
+    from railslosh.track import network as net
+
+    return sorted({t.line for t in net.expand(network, {}).tracks})
+
+
+def _line_of(wd: Path, track: str) -> str:
+    import xarray as xr
+
+    with xr.open_dataset(wd / "results" / STUDY / track / "track.nc") as ds:
+        return str(ds.attrs.get("line_name", ds.attrs.get("name", track)))
+
+
+def _cpu() -> dict:
+    model = ""
+    flags = ""
+    for line in Path("/proc/cpuinfo").read_text().splitlines():
+        if line.startswith("model name") and not model:
+            model = line.split(":", 1)[1].strip()
+        if line.startswith("flags") and not flags:
+            flags = line
+    isa = "avx512" if "avx512f" in flags else "avx2" if "avx2" in flags else "other"
+    return {"model": model, "isa": isa, "cores": os.cpu_count(), "python": platform.python_version()}
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
