@@ -35,6 +35,7 @@ rule prepare_track:
     params:
         options=track_options,
         irregularity=track_irregularity,
+        network=track_network,
     script:
         "../scripts/prepare_track.py"
 

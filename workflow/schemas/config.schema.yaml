@@ -27,11 +27,22 @@ properties:
     minItems: 1
     items:
       type: [string, object]
-      description: "a track file, or a scenario {file, name, irregularity}"
+      description: "a track file, a scenario {file, name, irregularity}, or an OpenStreetMap network {network, select} (one track per running track of each selected line)"
       additionalProperties: false
-      required: [file]
       properties:
         file: {type: string, description: "track file (any format of docs/tracks.md)"}
+        network:
+          type: string
+          description: "an OpenStreetMap GeoJSON export of railway ways: one track per running track of each selected line (docs/tracks.md, 'Networks'); instead of file"
+        select:
+          type: object
+          additionalProperties: false
+          description: "which ways of a network make tracks (with network only)"
+          properties:
+            lines: {type: [array, "null"], items: {type: string}, description: "line names (OSM name, else ref); default: all"}
+            usage: {type: array, items: {type: string}, description: "OSM usage values of ways without service (none: untagged); default [main, branch]"}
+            service: {type: array, items: {enum: [yard, siding, crossover, spur]}, uniqueItems: true, description: "service tracks to take in; default none"}
+            min_length_m: {type: number, minimum: 0, description: "tracks shorter than this (m) are dropped; default 2000"}
         name: {type: string, description: "the scenario's name in result paths (default: the file stem, plus the spectrum and level of its own irregularity)"}
         irregularity:
           $ref: "#/properties/irregularity"
@@ -51,7 +62,7 @@ properties:
             lon: {type: number, minimum: -180, maximum: 180}
             lat: {type: number, exclusiveMinimum: -90, exclusiveMaximum: 90}
             bearing_deg: {type: number, default: 0}
-    description: "track files (any format of docs/tracks.md; a track's name is its file stem) or scenarios {file, name, irregularity, and track options of their own} (docs/workflow.md)"
+    description: "track files (any format of docs/tracks.md; a track's name is its file stem), scenarios {file, name, irregularity, and track options of their own}, or OSM networks {network, select, irregularity, track options} (docs/workflow.md)"
   track_options:
     type: object
     additionalProperties: false

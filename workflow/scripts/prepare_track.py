@@ -19,7 +19,8 @@ def main(snakemake):
     with job_log(snakemake.log[0], job_name(snakemake)) as log:
         with warnings.catch_warnings(record=True) as caught:  # plausibility: in the log
             warnings.simplefilter("always", TrackWarning)
-            track = load_track(snakemake.input[0], **options)
+            network = snakemake.params.get("network")  # a track of an OSM network
+            track = load_track(snakemake.input[0], network=network, **options)
         for w in caught:
             log.warning("warning: %s", w.message)
         # the study's name of the track (a scenario may run one file with irregularities)

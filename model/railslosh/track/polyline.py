@@ -182,13 +182,14 @@ def project_lonlat(lon, lat) -> tuple[np.ndarray, np.ndarray]:
 class LineFeature:
     """One LineString (or one part of a MultiLineString) of a GeoJSON file."""
 
-    __slots__ = ("index", "name", "ident", "coords")
+    __slots__ = ("index", "name", "ident", "coords", "props")
 
-    def __init__(self, index: int, name: str | None, ident: str, coords: np.ndarray):
+    def __init__(self, index: int, name: str | None, ident: str, coords: np.ndarray, props=None):
         self.index = index  # 1-based feature number in the file
         self.name = name
         self.ident = ident  # OSM id ("way/123") if given, else "feature N"
         self.coords = coords  # (n, 2) lon, lat
+        self.props = props or {}  # the feature's properties (OSM tags)
 
 
 def read_json(path: Path):
@@ -244,6 +245,7 @@ def read_geojson_lines(path, top=None) -> tuple[list[LineFeature], dict]:
                     None if name is None else str(name),
                     ident,
                     _coords(part, f"{path}: feature {n} ({ident})"),
+                    props,
                 )
             )
     return lines, top
@@ -296,6 +298,14 @@ def chain_ways(ways: list[LineFeature], name: str, where: str) -> np.ndarray:
     Ways are reversed as needed; the result keeps the direction of the first way in
     file order.  A branch (3 or more ways at one node) or a gap (more than one
     connected piece) raises TrackError naming the line and what is wrong."""
+    return _chain(ways, name, where)[1]
+
+
+def _chain(
+    ways: list[LineFeature], name: str, where: str
+) -> tuple[list[tuple[LineFeature, bool]], np.ndarray]:
+    """:func:`chain_ways`, also returning the ways in running order with their direction
+    (True: along the way's own node order)."""
     line = f"{where}: line {name!r}"
     if not ways:
         raise TrackError(f"{line}: no ways")
@@ -354,7 +364,8 @@ def chain_ways(ways: list[LineFeature], name: str, where: str) -> np.ndarray:
     first = min(chain)  # the way listed first in the file keeps its direction
     if not first[1]:
         coords = coords[::-1]
-    return coords
+        chain = [(w, not fwd) for w, fwd in reversed(chain)]
+    return [(ways[w], fwd) for w, fwd in chain], coords
 
 
 def _join(ways: list[LineFeature], chain: list[tuple[int, bool]]) -> np.ndarray:
@@ -367,16 +378,17 @@ def _join(ways: list[LineFeature], chain: list[tuple[int, bool]]) -> np.ndarray:
 
 def _select_line(
     path: Path, lines: list[LineFeature], line_name: str | None
-) -> tuple[np.ndarray, str, int]:
+) -> tuple[np.ndarray, str, int, list[tuple[LineFeature, bool]]]:
     if not lines:
         raise TrackError(f"{path}: the GeoJSON file contains no LineString (a track needs one)")
     if line_name is None:
         if len(lines) == 1:
-            return lines[0].coords, lines[0].name or path.stem, 1
+            return lines[0].coords, lines[0].name or path.stem, 1, [(lines[0], True)]
         names = {f.name for f in lines}
         if len(names) == 1 and None not in names:  # every way belongs to one line: chain it
             (only,) = names
-            return chain_ways(lines, only, str(path)), only, len(lines)
+            parts, coords = _chain(lines, only, str(path))
+            return coords, only, len(lines), parts
         raise TrackError(
             f"{path}: contains {len(lines)} LineStrings; choose one line by its name "
             f"(line_name / --line-name). Names: {name_summary(lines)}"
@@ -386,7 +398,8 @@ def _select_line(
         raise TrackError(
             f"{path}: no LineString has name {line_name!r}. Names: {name_summary(lines)}"
         )
-    return chain_ways(ways, line_name, str(path)), line_name, len(ways)
+    parts, coords = _chain(ways, line_name, str(path))
+    return coords, line_name, len(ways), parts
 
 
 def check_line_choice(path, line_name: str | None = None) -> str:
@@ -421,7 +434,7 @@ def chain_osm_line(path, name: str) -> tuple[np.ndarray, np.ndarray]:
     branches or has gaps."""
     path = Path(path)
     lines, _ = read_geojson_lines(path)
-    coords, _, _ = _select_line(path, lines, name)
+    coords, _, _, _ = _select_line(path, lines, name)
     return coords[:, 0].copy(), coords[:, 1].copy()
 
 
@@ -432,7 +445,7 @@ def load_geojson(
     estimated."""
     path = Path(path)
     lines, top = read_geojson_lines(path, top)
-    coords, name, n_ways = _select_line(path, lines, line_name)
+    coords, name, n_ways, parts = _select_line(path, lines, line_name)
     x, y = project_lonlat(coords[:, 0], coords[:, 1])
     chained = line_name is not None or n_ways > 1
     what = f"line {name!r} ({n_ways} ways chained)" if chained else f"LineString {name!r}"
@@ -448,4 +461,118 @@ def load_geojson(
         description=f"{what} from {path.name}{credit}",
         point_label=lambda i: f"point {i + 1} (lon {coords[i, 0]:.7f}, lat {coords[i, 1]:.7f})",
     )
-    return dataclasses.replace(track, lonlat=np.array(coords, dtype=float))
+    starts = np.cumsum([0] + [len(f.coords) - 1 for f, _ in parts[:-1]])
+    limit, note = osm_speed_limits(parts, starts, x, y, track.station)
+    return dataclasses.replace(
+        track,
+        lonlat=np.array(coords, dtype=float),
+        speed_limit=limit,
+        speed_limit_source=note,
+    )
+
+
+# ---------------------------------------------------------------------- OSM speed limits
+def osm_speed_limits(
+    parts: list[tuple[LineFeature, bool]], starts, x, y, station
+) -> tuple[np.ndarray | None, str]:
+    """``(speed_limit, source)`` of a chained polyline: each way's ``maxspeed`` for its
+    direction of travel (:func:`railslosh.track.osm_tags.way_maxspeed`), in m/s, on the
+    stations along that way (NaN where none is known); ``starts[j]``: the index of way j's
+    first point in the polyline (x, y in m). None when no way has a maxspeed tag."""
+    from railslosh.track.osm_tags import way_maxspeed
+
+    tagged = [
+        any(k in f.props for k in ("maxspeed", "maxspeed:forward", "maxspeed:backward"))
+        for f, _ in parts
+    ]
+    if not any(tagged):
+        return None, ""
+    found = [way_maxspeed(f.props, fwd) for f, fwd in parts]
+    arc = np.concatenate(([0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))))
+    bounds = arc[np.asarray(starts, dtype=int)]
+    way = np.clip(np.searchsorted(bounds, station, side="right") - 1, 0, len(parts) - 1)
+    kmh = np.array([np.nan if v is None else v for v, _, _ in found])
+    limit = kmh[way] / 3.6
+    return limit, speed_limit_note(found)
+
+
+def speed_limit_note(found: list[tuple[float | None, str, str]]) -> str:
+    """'OSM maxspeed on 60 of 65 ways (...); 5 without a limit: 4 missing, 1 'signals''."""
+    n = len(found)
+    have = [(r, tag) for v, r, tag in found if v is not None]
+    why = Counter(r for v, r, _ in found if v is None)
+    directional = sum(tag != "maxspeed" for _, tag in have)
+    units = Counter(r for r, _ in have if r != "km/h")
+    text = f"OSM maxspeed on {len(have)} of {n} ways"
+    extra = []
+    if directional:
+        extra.append(f"{directional} by maxspeed:forward/backward for the direction of travel")
+    extra += [f"{k} {r}" for r, k in sorted(units.items())]
+    if extra:
+        text += f" ({'; '.join(extra)})"
+    if why:
+        shown = ", ".join(f"{k} {r}" for r, k in sorted(why.items(), key=lambda kv: -kv[1]))
+        text += f"; {sum(why.values())} without a limit (NaN): {shown}"
+    return text
+
+
+def load_network_track(
+    path, network, *, ds: float, smoothing_length=None, name: str | None = None, top=None
+) -> Track:
+    """The track of one chain of an OSM network (:mod:`railslosh.track.network`):
+    ``network`` is its entry (``line``, ``number``, ``chain`` of ``[feature index, OSM id,
+    forward]``), the ways joined in that order and direction, curvature estimated, speed
+    limits from ``maxspeed``."""
+    path = Path(path)
+    if top is None:
+        top = read_json(path)
+    features = top.get("features") if isinstance(top, dict) else None
+    if not isinstance(features, list):
+        raise TrackError(f"{path}: not a GeoJSON FeatureCollection (a network needs one)")
+    line, number, chain = network["line"], network["number"], network["chain"]
+    parts: list[tuple[LineFeature, bool]] = []
+    for index, ident, forward in chain:
+        feat = features[index] if 0 <= index < len(features) else None
+        props = (feat or {}).get("properties") or {}
+        got = str(props.get("@id") or (feat or {}).get("id") or f"feature {index + 1}")
+        geom = (feat or {}).get("geometry") or {}
+        if got != ident or geom.get("type") != "LineString":
+            raise TrackError(
+                f"{path}: feature {index + 1} is {got}, not {ident}: the file changed since "
+                "the network was expanded; rebuild the DAG (rerun snakemake)"
+            )
+        coords = _coords(geom.get("coordinates"), f"{path}: feature {index + 1} ({ident})")
+        parts.append((LineFeature(index + 1, props.get("name"), ident, coords, props), forward))
+    points: list = []
+    starts = []
+    for j, (f, forward) in enumerate(parts):
+        c = f.coords if forward else f.coords[::-1]
+        starts.append(max(len(points) - 1, 0))
+        for p in c if j == 0 else c[1:]:
+            if not points or p[0] != points[-1][0] or p[1] != points[-1][1]:
+                points.append(p)  # a repeated node (OSM: one position twice) dropped
+    coords = np.array(points, dtype=float)
+    x, y = project_lonlat(coords[:, 0], coords[:, 1])
+    osm = "openstreetmap" in str(top.get("copyright", "")).lower()
+    credit = " (c) OpenStreetMap contributors, ODbL" if osm else ""
+    ways = ", ".join(f.ident + ("" if fwd else " (reversed)") for f, fwd in parts)
+    track = track_from_polyline(
+        x,
+        y,
+        name=name or f"{line} {number}",
+        ds=ds,
+        smoothing_length=smoothing_length,
+        source=str(path),
+        description=(
+            f"line {line!r}, track {number} of the network {path.name}{credit}: "
+            f"{len(parts)} ways chained ({ways})"
+        ),
+        point_label=lambda i: f"point {i + 1} (lon {coords[i, 0]:.7f}, lat {coords[i, 1]:.7f})",
+    )
+    limit, note = osm_speed_limits(parts, starts, x, y, track.station)
+    return dataclasses.replace(
+        track,
+        lonlat=coords,
+        speed_limit=limit,
+        speed_limit_source=note,
+    )

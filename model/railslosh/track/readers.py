@@ -54,6 +54,7 @@ def load_track(
     allow_reverse_cant: bool = False,
     cant: str = "from_file",
     design_speed_kmh: float | None = None,
+    network: dict | None = None,
 ) -> Track:
     """Read a track file (format chosen by extension and content) onto the grid of step ``ds`` (m).
 
@@ -63,16 +64,36 @@ def load_track(
     formats, so one set of options can serve a list of tracks of mixed formats.  Cant on the
     inner rail of a curve is an error naming the station unless ``allow_reverse_cant``.
     ``cant``: ``from_file`` (default), ``design_rule`` (at ``design_speed_kmh``) or ``none``
-    (:func:`railslosh.track.cant.apply_cant_option`, docs/tracks.md)."""
+    (:func:`railslosh.track.cant.apply_cant_option`, docs/tracks.md).  ``network``: one
+    track of an OSM network (a study's expanded ``{network: FILE}`` entry, its ``network``
+    item: line, number and chain of ways; :mod:`railslosh.track.network`)."""
     from railslosh.track.cant import apply_cant_option
 
     if isinstance(path, Track):
         return apply_cant_option(path, cant, design_speed_kmh, where=path.name)
-    track = _load(path, ds, smoothing_length, line_name)
+    if network is not None:
+        from railslosh.track.polyline import load_network_track
+
+        _load_checks(path, ds)
+        track = load_network_track(path, network, ds=float(ds), smoothing_length=smoothing_length)
+    else:
+        track = _load(path, ds, smoothing_length, line_name)
     track = check_cant_side(track, str(path), allow_reverse_cant)
     track = apply_cant_option(track, cant, design_speed_kmh, where=str(path))
     check_track(track, str(path))  # warnings: a tight radius, cant on a straight
     return track
+
+
+def _load_checks(path, ds) -> None:
+    path = Path(path)
+    try:
+        step = float(ds)
+    except (TypeError, ValueError):
+        step = math.nan
+    if not (math.isfinite(step) and step > 0):
+        raise TrackError(f"{path}: ds must be a positive number of metres, got {ds!r}")
+    if not path.is_file():
+        raise TrackError(f"{path}: no such network file")
 
 
 def _load(path, ds, smoothing_length, line_name) -> Track:

@@ -25,6 +25,7 @@ from railslosh.study.config.tracks import (
     track_entries,
     track_irregularities,
     track_names,
+    track_networks,
     track_origins,
 )
 
@@ -45,6 +46,7 @@ __all__ = [
     "track_entries",
     "track_irregularities",
     "track_names",
+    "track_networks",
     "track_origins",
     "validate_study",
 ]

@@ -490,7 +490,7 @@ def main(argv=None) -> int:
 
     est = study_size(cfg)
     print(
-        f"{args.file}: study '{cfg['study']}', {len(cfg['tracks'])} tracks, "
+        f"{args.file}: study '{cfg['study']}', {len(track_entries(cfg))} tracks, "
         f"{len(cfg['parameters'])} "
         f"parameters, {n_runs(cfg)} runs and {n_chunks(cfg)} simulate jobs per track; "
         f"largest job ~{size(est['memory'][0])} of memory ({est['memory'][1]}), "

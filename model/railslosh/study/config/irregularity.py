@@ -36,9 +36,10 @@ def check_irregularity(cfg, sampled, fail) -> None:
     specs = []
     if cfg.get("irregularity"):
         specs.append(("irregularity", cfg["irregularity"]))
-    for i, (entry, resolved) in enumerate(zip(cfg["tracks"], track_entries(cfg), strict=True)):
+    resolved = {e["entry"]: e for e in track_entries(cfg)}  # (a network gives several)
+    for i, entry in enumerate(cfg["tracks"]):
         if isinstance(entry, dict) and entry.get("irregularity"):
-            specs.append((f"tracks[{i}].irregularity", resolved["irregularity"]))
+            specs.append((f"tracks[{i}].irregularity", resolved[i]["irregularity"]))
     if irregular and not specs:
         fail(
             f"parameters.{irregular[0]}: needs an irregularity section (e.g. irregularity: "

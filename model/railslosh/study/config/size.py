@@ -10,9 +10,9 @@ machine that builds the DAG).  The estimates are upper bounds of the order of ma
 (docs/workflow.md, "Size check"), not predictions.
 
 Track lengths are read from the files cheaply (design elements, points, x/y CSVs and
-TTOBench JSON); a GeoJSON file (whose length depends on ``line_name``) or a file that does
-not parse counts with length 0 here, and its grid is checked when it is read
-(:func:`railslosh.track.geometry.track_from_arrays`).
+TTOBench JSON), a network's tracks by their chained ways; a GeoJSON file (whose length
+depends on ``line_name``) or a file that does not parse counts with length 0 here, and its
+grid is checked when it is read (:func:`railslosh.track.geometry.track_from_arrays`).
 """
 
 from __future__ import annotations
@@ -96,7 +96,8 @@ def study_size(cfg: Mapping) -> dict:
     memory = {"the design (samples.nc)": (runs * d * 8.0, "")}
     steps, longest = 0.0, (0.0, "")
     for e in entries:
-        length = track_length(e["file"]) or 0.0
+        net = e.get("network")
+        length = (net["length_m"] if net else track_length(e["file"])) or 0.0
         stations = (length + lead_in) / ds + 1
         segments = math.ceil(length / seg) if length else 0
         steps += runs * stations

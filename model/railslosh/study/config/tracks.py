@@ -18,6 +18,12 @@ for that track: ``line_name``, ``ds``, ``cant`` (``from_file | design_rule | non
 ``allow_reverse_cant`` (docs/workflow.md).  They are all checked here, before any job runs:
 a GeoJSON file with several lines needs a ``line_name`` that names one of them, the design
 rule a design speed.
+
+An entry ``{network: FILE.geojson, select: {lines, usage, service, min_length_m}}`` is an
+OpenStreetMap network: it expands into one track per running track of each selected line
+(:mod:`railslosh.track.network`, numpy-free and memoised: the DAG reads it), named after
+the line (``westbahn-1``, ``kremser-bahn``), each carrying its chain of ways under
+``network``; its track options and ``irregularity`` apply to every track of it.
 """
 
 from __future__ import annotations
@@ -26,6 +32,7 @@ import re
 from collections.abc import Mapping
 from pathlib import Path
 
+from railslosh.errors import TrackError
 from railslosh.track import formats as track_formats
 
 #: suffixes of the track readers (docs/tracks.md)
@@ -55,14 +62,26 @@ def _label(irr: Mapping) -> str:
 
 
 def track_entries(cfg: Mapping) -> list[dict]:
-    """One ``{name, file, irregularity, options}`` per entry of ``tracks``, in order;
-    ``irregularity`` is the entry's own (defaults filled in), the study's, or None for smooth
-    track; ``options`` the study's ``track_options`` with the entry's own on top."""
+    """One ``{name, file, irregularity, options, origin, network, entry}`` per track, in the
+    order of ``tracks`` (a network entry gives several); ``irregularity`` is the entry's own
+    (defaults filled in), the study's, or None for smooth track; ``options`` the study's
+    ``track_options`` with the entry's own on top; ``network`` the track's line, number and
+    chain of ways in a network (None for a track file); ``entry`` the index in ``tracks``.
+
+    A network entry that cannot be expanded raises TrackError naming ``tracks[i]...``."""
     study_irr = cfg.get("irregularity")
     study_opts = dict(cfg.get("track_options") or {})
     out = []
-    for entry in cfg["tracks"]:
+    for i, entry in enumerate(cfg["tracks"]):
         own = {k: entry[k] for k in TRACK_OPTIONS if isinstance(entry, Mapping) and k in entry}
+        if isinstance(entry, Mapping) and "network" in entry:
+            out += _network_entries(entry, i, study_irr, {**study_opts, **own})
+            continue
+        if isinstance(entry, Mapping) and "file" not in entry:
+            raise TrackError(
+                f"tracks[{i}]: missing key 'file' (a track file) or 'network' (an "
+                "OpenStreetMap network export, docs/workflow.md)"
+            )
         if isinstance(entry, Mapping):
             path = str(entry["file"])
             if "irregularity" in entry:
@@ -82,14 +101,73 @@ def track_entries(cfg: Mapping) -> list[dict]:
                 "irregularity": irr,
                 "options": {**study_opts, **own},
                 "origin": None if origin is None else {"bearing_deg": 0.0, **origin},
+                "network": None,
+                "entry": i,
             }
         )
     return out
 
 
+#: keys of a file entry that a network entry does not take, and why
+_NOT_NETWORK = {
+    "file": "give either file (one track) or network (an OSM export), not both",
+    "name": "a network's tracks are named after their lines",
+    "line_name": "a network entry chooses its lines with select.lines",
+    "origin": "a network is in lon/lat already",
+}
+
+
+def _network_entries(entry: Mapping, i: int, study_irr, options: dict) -> list[dict]:
+    """The tracks of a ``{network: FILE, select: {...}}`` entry."""
+    from railslosh.track.network import check_select, read_network
+
+    where = f"tracks[{i}]"
+    for key, why in _NOT_NETWORK.items():
+        if key in entry:
+            raise TrackError(f"{where}.{key}: not taken by a network entry ({why})")
+    path = str(entry["network"])
+    if not Path(path).is_file():
+        raise TrackError(f"{where}.network: file '{path}' does not exist")
+    sel = check_select(entry.get("select"), f"{where}.select")
+    try:
+        net = read_network(path, sel, reserved=RESERVED_TRACK_NAMES)
+    except TrackError as exc:
+        raise TrackError(f"{where}.network: {exc}") from None
+    check_select(sel, f"{where}.select", lines=net.lines)
+    if not net.tracks:
+        why = ", ".join(f"{n} {r}" for r, n in net.reasons().most_common(4))
+        raise TrackError(
+            f"{where}: the selection keeps no track of the {net.n_ways} ways of {path} ({why}); "
+            "widen select (lines, usage, service, min_length_m; docs/workflow.md)"
+        )
+    if "irregularity" in entry:
+        irr = entry["irregularity"]
+        irr = None if irr is None else {**IRREGULARITY_DEFAULTS, **irr}
+        suffix = f"-{_label(irr)}" if irr else ""
+    else:
+        irr, suffix = study_irr, ""
+    return [
+        {
+            "name": t.name + suffix,
+            "file": path,
+            "irregularity": irr,
+            "options": dict(options),
+            "origin": None,
+            "network": t.entry(),
+            "entry": i,
+        }
+        for t in net.tracks
+    ]
+
+
 def track_options(cfg: Mapping) -> dict[str, dict]:
     """name -> the track options of that track (for load_track)."""
     return {e["name"]: e["options"] for e in track_entries(cfg)}
+
+
+def track_networks(cfg: Mapping) -> dict[str, dict | None]:
+    """name -> the track's line, number and chain of ways in its network (None: a file)."""
+    return {e["name"]: e["network"] for e in track_entries(cfg)}
 
 
 def track_names(cfg: Mapping) -> dict[str, str]:
@@ -179,7 +257,11 @@ def _check_options(cfg: Mapping, entry: dict, where: str, fail) -> None:
             fail(f"{where} ({path}): {exc}")
     elif speed is not None:
         fail(f"{where}.design_speed_kmh: only used with cant: design_rule (cant is {cant!r})")
-    if Path(path).suffix.lower() == ".geojson" and Path(path).is_file():
+    if (
+        entry.get("network") is None
+        and Path(path).suffix.lower() == ".geojson"
+        and Path(path).is_file()
+    ):
         from railslosh.track.polyline import check_line_choice
 
         try:
@@ -212,7 +294,8 @@ def scenario_pairs(cfg: Mapping) -> list[tuple[str, str]]:
     entries = track_entries(cfg)
 
     def key(e):
-        return (e["file"], tuple(sorted((k, repr(v)) for k, v in e["options"].items())))
+        chain = None if e.get("network") is None else repr(e["network"]["chain"])
+        return (e["file"], chain, tuple(sorted((k, repr(v)) for k, v in e["options"].items())))
 
     smooth: dict[tuple, str] = {}
     for e in entries:
