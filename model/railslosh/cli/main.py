@@ -385,9 +385,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     from railslosh.cli import irregularity as irregularity_cli
     from railslosh.cli import map as map_cli
+    from railslosh.cli import network as network_cli
     from railslosh.cli import track as track_cli
 
     track_cli.register(sub)
+    network_cli.register(sub)
     irregularity_cli.add_parser(sub)
     map_cli.register(sub)
     return parser

@@ -137,6 +137,7 @@ def cmd_info(args) -> int:
     width = max(len(k) for k, _ in rows) + 1
     for key, value in rows:
         print(f"{key + ':':<{width}} {value}")
+    _print_osm_speed_limits(track, width)
     if starts_in_curve(track):
         print(
             f"warning: the track starts inside a curve (curvature {track.curvature[0]:+.4g} 1/m, "
@@ -149,6 +150,21 @@ def cmd_info(args) -> int:
             side = "left" if c.direction > 0 else "right"
             print(f"{i:>3} {c.start:>10.1f} {c.end:>10.1f} {side:>5} {c.min_radius:>9.1f}")
     return 0
+
+
+def _print_osm_speed_limits(track, width: int) -> None:
+    """An OSM line's speed limits: their range, the share of the line without one, and the
+    ways per fallback reason (``maxspeed``, docs/tracks.md "OSM speed limits")."""
+    if not track.speed_limit_source.startswith("OSM maxspeed"):
+        return
+    import numpy as np
+
+    lim = track.speed_limit
+    known = lim[np.isfinite(lim)] * 3.6
+    span = f"{known.min():g}-{known.max():g} km/h" if known.size else "none"
+    none = 100 * float(np.mean(~np.isfinite(lim)))
+    print(f"{'speed limits:':<{width}} {span}, {none:.0f} % of the line without one (NaN)")
+    print(f"{'maxspeed:':<{width}} {track.speed_limit_source}")
 
 
 def cmd_plot(args) -> int:

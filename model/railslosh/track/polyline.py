@@ -576,3 +576,32 @@ def load_network_track(
         speed_limit=limit,
         speed_limit_source=note,
     )
+
+
+def track_stats(track: Track) -> dict:
+    """The numbers a network's accounting shows for one of its tracks: ``length_m``,
+    ``curves``, ``min_radius_m``, ``limits_kmh`` ((low, high) or None) and
+    ``no_limit_share`` (the share of stations without a limit; 1 without limits)."""
+    lim = track.speed_limit
+    known = np.asarray([] if lim is None else lim[np.isfinite(lim)])
+    return {
+        "length_m": float(track.length),
+        "curves": int(track.n_curves),
+        "min_radius_m": float(track.min_radius),
+        "limits_kmh": None if not known.size else (known.min() * 3.6, known.max() * 3.6),
+        "no_limit_share": 1.0 if lim is None else float(np.mean(~np.isfinite(lim))),
+    }
+
+
+def network_stats(net, *, ds: float = DEFAULT_DS, smoothing_length=None) -> dict[str, dict]:
+    """track name -> :func:`track_stats` of every track of a network
+    (:class:`railslosh.track.network.Network`), each built from its chain."""
+    top = read_json(Path(net.path))
+    return {
+        t.name: track_stats(
+            load_network_track(
+                net.path, t.entry(), ds=ds, smoothing_length=smoothing_length, top=top
+            )
+        )
+        for t in net.tracks
+    }
