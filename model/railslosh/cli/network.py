@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 
 from railslosh.cli.args import finite_float
+from railslosh.errors import TrackError
 from railslosh.track.network import SELECT_DEFAULTS, SERVICES
 
 
@@ -79,7 +80,10 @@ def cmd_info(args) -> int:
         "min_length_m": args.min_length_m,
     }
     net = read_network(args.file, check_select(select, "selection"))
-    check_select(select, "--lines", lines=net.lines)
+    try:
+        check_select(select, "selection", lines=net.lines)
+    except TrackError as exc:  # (selection.lines: ... -> --lines: ...)
+        raise TrackError(str(exc).replace("selection.lines", "--lines", 1)) from None
     stats = network_stats(net, ds=args.ds, smoothing_length=args.smoothing_length)
     if args.markdown:
         print(accounting_markdown(net, stats), end="")

@@ -336,8 +336,11 @@ def _features(path: Path) -> list:
 def _ident(feat, i: int) -> str:
     props = feat.get("properties") if isinstance(feat, dict) else None
     props = props if isinstance(props, dict) else {}
-    return str(props.get("@id") or (feat.get("id") if isinstance(feat, dict) else None) or
-               f"feature {i + 1}")  # fmt: skip
+    return str(
+        props.get("@id")
+        or (feat.get("id") if isinstance(feat, dict) else None)
+        or f"feature {i + 1}"
+    )
 
 
 def _exclusion(feat, sel) -> tuple[str | None, str | None, list | None]:

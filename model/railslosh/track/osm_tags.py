@@ -31,6 +31,8 @@ UNITS_KMH = {
     "knots": 1.852,
     "kn": 1.852,
 }
+#: the name a unit is reported by
+UNIT_NAMES = {"": "km/h", "kmh": "km/h", "kph": "km/h", "kn": "knots"}
 #: words that say "no number here" (their own fallback reason)
 WORDS = ("signals", "none", "walk", "variable", "implicit", "unposted")
 _NUMBER = re.compile(r"^\s*(\d+(?:[.,]\d+)?)\s*([a-z/]*)\s*$")
@@ -46,7 +48,7 @@ def _one(text: str) -> tuple[float | None, str]:
         value = float(m.group(1).replace(",", ".")) * UNITS_KMH[unit]
         if not (value > 0 and math.isfinite(value)):
             return None, f"not a positive speed {text.strip()!r}"
-        return value, unit or "km/h"
+        return value, UNIT_NAMES.get(unit, unit)
     word = text.strip().lower()
     if word in WORDS:
         return None, f"'{word}'"
