@@ -124,3 +124,18 @@ def test_the_command_line_check(network, tmp_path):
     out = subprocess.run([*run, str(good)], capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stderr
     assert "3 tracks" in out.stdout
+
+
+def test_a_network_smooth_beside_irregular(network):
+    from railslosh.study.config import scenario_pairs
+
+    irr = {"spectrum": "erri", "level": "low"}
+    cfg = validate_study(
+        study([{"network": str(network)}, {"network": str(network), "irregularity": irr}]),
+        SCHEMA,
+    )
+    assert scenario_pairs(cfg) == [
+        ("nordbahn-1", "nordbahn-1-erri-low"),
+        ("nordbahn-2", "nordbahn-2-erri-low"),
+        ("kuerzl", "kuerzl-erri-low"),
+    ]
