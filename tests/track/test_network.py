@@ -186,6 +186,7 @@ def test_network_track_polyline_is_the_ways_in_chain_order(net_file):
     feats = synthetic()["features"]
     t = next(t for t in net.tracks if t.name == "alpha-2")
     track = load_network_track(net_file, t.entry(), ds=1.0)
+    assert "way/2, way/4 (reversed), way/6" in track.description
     expect = []
     for i, _, forward in t.chain:
         c = feats[i]["geometry"]["coordinates"]

@@ -30,7 +30,11 @@ def main(snakemake):
             track,
             snakemake.output[0],
             irregularity=irr,
-            config={"track_options": snakemake.params.options, "irregularity": irr},
+            config={
+                "track_options": snakemake.params.options,
+                "irregularity": irr,
+                **({"network": network} if network else {}),  # the chain of ways
+            },
             history=history(snakemake),
         )
         log.info(

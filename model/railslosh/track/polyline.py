@@ -555,7 +555,10 @@ def load_network_track(
     x, y = project_lonlat(coords[:, 0], coords[:, 1])
     osm = "openstreetmap" in str(top.get("copyright", "")).lower()
     credit = " (c) OpenStreetMap contributors, ODbL" if osm else ""
-    ways = ", ".join(f.ident + ("" if fwd else " (reversed)") for f, fwd in parts)
+    named = [f.ident + ("" if fwd else " (reversed)") for f, fwd in parts]
+    if len(named) > 8:  # the whole chain is the entry's (in track.nc's config)
+        named = [*named[:4], f"... {len(named) - 6} more ...", *named[-2:]]
+    ways = ", ".join(named)
     track = track_from_polyline(
         x,
         y,
