@@ -302,3 +302,16 @@ def test_st_poelten_kremser_bahn_as_the_single_line_read():
         station = min(int(mid // track.ds), track.n_stations - 1)
         assert track.speed_limit[station] * 3.6 == pytest.approx(want, rel=1e-12)
     assert track.speed_limit_source == single.speed_limit_source
+
+
+def test_the_order_of_the_file_does_not_matter(tmp_path, net_file):
+    top = synthetic()
+    top["features"] = top["features"][::-1]
+    shuffled = tmp_path / "reversed.geojson"
+    shuffled.write_text(json.dumps(top))
+    a = read_network(net_file, reserved=RESERVED_TRACK_NAMES)
+    b = read_network(shuffled, reserved=RESERVED_TRACK_NAMES)
+    assert chains(b) == chains(a)
+    assert sorted(r for _, r in (v[::2] for v in b.skipped.values())) == sorted(
+        r for _, r in (v[::2] for v in a.skipped.values())
+    )

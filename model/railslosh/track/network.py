@@ -17,9 +17,11 @@ for (in exactly one track, or skipped with a reason). The rules (docs/tracks.md,
    with the smallest change of heading first (headings over the first
    :data:`HEADING_BASE` m of each way), never two ends that turn by more than
    :data:`MAX_TURN_DEG` (a reversal), never a way with itself; an end left unpaired ends its
-   path. The paths are then walked from their free ends, in file order; a path keeps the
-   direction of its first way in file order; paths are numbered by their first way in file
-   order. Pieces separated by a gap are separate paths by construction.
+   path. The paths are then walked from their free ends in the ways' order (their OSM
+   ids, :func:`way_order`, which is the file order of an overpass export: the result does
+   not depend on the order of the file); a path keeps the direction of its first way in
+   that order; the paths of a line are numbered by it, the lines ordered by it. Pieces
+   separated by a gap are separate paths by construction.
 4. **Minimum length**: a path shorter than ``min_length_m`` (default 2000 m) is dropped,
    its ways skipped as "shorter than min_length_m".
 5. **Names**: the line's name transliterated to ASCII (ä -> ae, ö -> oe, ü -> ue, ß -> ss,
@@ -74,7 +76,7 @@ class NetworkTrack:
 
     name: str  #: safe as a wildcard and folder name
     line: str  #: the line's name (OSM name or ref)
-    number: int  #: 1, 2, ... within the line (file order of the first way)
+    number: int  #: 1, 2, ... within the line (by its first way, :func:`way_order`)
     chain: tuple[tuple[int, str, bool], ...]  #: (feature index 0-based, OSM id, forward)
     length_m: float  #: sum of the ways' lengths (m, on the sphere)
 
@@ -211,8 +213,10 @@ def _valid(coords) -> bool:
 
 # ---------------------------------------------------------------------- chaining
 def chain_line(ways: list[tuple[int, list]]) -> list[list[tuple[int, bool]]]:
-    """The through paths of one line's ways ``[(index, coords), ...]`` (file order):
-    lists of ``(index, forward)`` in running order (module docstring, rule 3)."""
+    """The through paths of one line's ways ``[(index, coords), ...]`` (in their order of
+    precedence, :func:`way_order`): lists of ``(index, forward)`` in running order, each
+    in the direction of its first way in that order, sorted by it (module docstring)."""
+    rank = {w: r for r, (w, _) in enumerate(ways)}
     ends: dict[tuple[int, int], list[tuple[int, int, float]]] = {}
     for w, c in ways:
         ends.setdefault(_key(c[0]), []).append((w, 0, _out_heading(c)))
@@ -230,9 +234,9 @@ def chain_line(ways: list[tuple[int, list]]) -> list[list[tuple[int, bool]]]:
                 # through: the two ends leave the node in opposite directions
                 d = abs((h - g) % (2 * math.pi) - math.pi)
                 if d <= limit:
-                    pairs.append((d, (w, e), (v, f)))
+                    pairs.append((d, rank[w], e, rank[v], f, (w, e), (v, f)))
         pairs.sort()
-        for _, a, b in pairs:
+        for *_, a, b in pairs:
             if a not in partner and b not in partner:
                 partner[a], partner[b] = b, a
     used: set[int] = set()
@@ -249,7 +253,7 @@ def chain_line(ways: list[tuple[int, list]]) -> list[list[tuple[int, bool]]]:
         return path
 
     paths = []
-    for w, _ in ways:  # from the free ends, in file order
+    for w, _ in ways:  # from the free ends, in order
         if w in used:
             continue
         if (w, 0) not in partner:
@@ -261,11 +265,22 @@ def chain_line(ways: list[tuple[int, list]]) -> list[list[tuple[int, bool]]]:
             paths.append(walk(w, True))
     out = []
     for path in paths:
-        first = min(path)
-        if not first[1]:  # the first way in file order keeps its own direction
+        first = min(path, key=lambda wf: rank[wf[0]])
+        if not first[1]:  # the first way in order keeps its own direction
             path = [(w, not fwd) for w, fwd in reversed(path)]
         out.append(path)
-    return sorted(out, key=lambda p: min(w for w, _ in p))
+    return sorted(out, key=lambda p: min(rank[w] for w, _ in p))
+
+
+_OSM_ID = re.compile(r"^(node|way|relation)/(\d+)$")
+
+
+def way_order(ident: str, index: int) -> tuple:
+    """The precedence of a way: by its OSM id (``way/123``), so that the tracks, their
+    directions and names do not depend on the order of the export; a feature without an
+    OSM id after them, by its place in the file."""
+    m = _OSM_ID.match(ident)
+    return (0, m.group(1), int(m.group(2))) if m else (1, "", index)
 
 
 # ---------------------------------------------------------------------- names
@@ -278,7 +293,7 @@ def slug(name: str) -> str:
 
 
 def _names(lines: list[tuple[str, int]], reserved) -> dict[str, str]:
-    """line -> its base name, unique (file order of the lines decides)."""
+    """line -> its base name, unique (the order of the lines decides)."""
     taken: set[str] = {r.lower() for r in reserved}
     out = {}
     for line, n in lines:
@@ -388,7 +403,10 @@ def _read(path: Path, sel: dict, reserved) -> Network:
             continue
         groups.setdefault(line, []).append((i, coords))
     kept: list[tuple[str, list[tuple[list, float]]]] = []
-    for line, ways in groups.items():
+    order = {i: way_order(_ident(features[i], i), i) for ways in groups.values() for i, _ in ways}
+    for ways in groups.values():
+        ways.sort(key=lambda wc: order[wc[0]])
+    for line, ways in sorted(groups.items(), key=lambda kv: order[kv[1][0][0]]):
         coords = dict(ways)
         paths = []
         for path_ in chain_line(ways):
