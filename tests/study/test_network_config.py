@@ -139,3 +139,12 @@ def test_a_network_smooth_beside_irregular(network):
         ("nordbahn-2", "nordbahn-2-erri-low"),
         ("kuerzl", "kuerzl-erri-low"),
     ]
+
+
+def test_an_option_of_a_network_entry_is_named_by_its_entry(network):
+    tracks = [str(ROOT / "tracks" / "paper-path.yaml"), {"network": str(network), "ds": 0.3}]
+    with pytest.raises(UserError, match=r"tracks\[1\]\.ds = 0\.3 m: model\.segment_length"):
+        validate_study(study(tracks), SCHEMA)
+    twice = [{"network": str(network)}, {"network": str(network)}]
+    with pytest.raises(UserError, match=r"tracks\[1\]: two tracks named 'nordbahn-1' .*select"):
+        validate_study(study(twice), SCHEMA)

@@ -184,8 +184,8 @@ def check_tracks(cfg: Mapping, fail) -> None:
     """``fail(message)`` for a missing or unreadable track file, or a name that is not safe
     as a folder and wildcard or is used twice."""
     names: dict[str, str] = {}
-    for i, entry in enumerate(track_entries(cfg)):
-        where = f"tracks[{i}]"
+    for entry in track_entries(cfg):
+        where = f"tracks[{entry['entry']}]"  # (a network entry gives several tracks)
         path, name = entry["file"], entry["name"]
         p = Path(path)
         if not p.exists():
@@ -212,10 +212,13 @@ def check_tracks(cfg: Mapping, fail) -> None:
                 "rename or copy the file"
             )
         if name in names:
-            fail(
-                f"{where}: two tracks named '{name}' ({names[name]} and {path}); rename one "
-                "file, or give the entry a name: (tracks: - {file: ..., name: ...})"
+            how = (
+                "select other lines in one network entry (select.lines), or give it an "
+                "irregularity of its own"
+                if entry.get("network")
+                else "rename one file, or give the entry a name: (tracks: - {file: ..., name: ...})"
             )
+            fail(f"{where}: two tracks named '{name}' ({names[name]} and {path}); {how}")
         names[name] = path
         _check_options(cfg, entry, where, fail)
 
