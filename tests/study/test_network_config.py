@@ -69,6 +69,7 @@ def test_expansion(network):
     assert [e["name"] for e in entries] == ["nordbahn-1", "nordbahn-2", "kuerzl", "kuerzl-fra4"]
     first = entries[0]
     assert first["file"] == str(network) and first["options"]["ds"] == 1.0
+    assert first["options"]["network"] == first["network"]  # what prepare_track gets
     assert first["network"]["line"] == "Nordbahn" and first["network"]["number"] == 1
     assert [c[1:] for c in first["network"]["chain"]] == [["way/1", True], ["way/2", True]]
     # the second running track in the direction of its first way, way/4 reversed

@@ -59,8 +59,6 @@ SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
 GEOGRAPHIC = study_config.geographic_tracks(STUDY)
 # a local track's georeference (tracks[i].origin), None for the others
 TRACK_ORIGIN = study_config.track_origins(STUDY)
-# a network track's line, number and chain of ways (tracks[i].network), None for a file
-TRACK_NETWORK = study_config.track_networks(STUDY)
 # the figures' formats: PNG, and an SVG copy of each with figures.svg
 FIGURE_FORMATS = ["png", "svg"] if STUDY["figures"]["svg"] else ["png"]
 SCENARIO_FIGURES = [
@@ -94,10 +92,6 @@ def track_irregularity(wildcards):
 
 def track_options(wildcards):
     return TRACK_OPTIONS[wildcards.track]
-
-
-def track_network(wildcards):
-    return TRACK_NETWORK[wildcards.track]
 
 
 def chunk_files(wildcards):

@@ -35,7 +35,6 @@ rule prepare_track:
     params:
         options=track_options,
         irregularity=track_irregularity,
-        network=track_network,
     script:
         "../scripts/prepare_track.py"
 

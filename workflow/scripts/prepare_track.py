@@ -19,8 +19,8 @@ def main(snakemake):
     with job_log(snakemake.log[0], job_name(snakemake)) as log:
         with warnings.catch_warnings(record=True) as caught:  # plausibility: in the log
             warnings.simplefilter("always", TrackWarning)
-            network = snakemake.params.get("network")  # a track of an OSM network
-            track = load_track(snakemake.input[0], network=network, **options)
+            # (a track of an OSM network has its chain of ways in options["network"])
+            track = load_track(snakemake.input[0], **options)
         for w in caught:
             log.warning("warning: %s", w.message)
         # the study's name of the track (a scenario may run one file with irregularities)
@@ -30,11 +30,7 @@ def main(snakemake):
             track,
             snakemake.output[0],
             irregularity=irr,
-            config={
-                "track_options": snakemake.params.options,
-                "irregularity": irr,
-                **({"network": network} if network else {}),  # the chain of ways
-            },
+            config={"track_options": snakemake.params.options, "irregularity": irr},
             history=history(snakemake),
         )
         log.info(

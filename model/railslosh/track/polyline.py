@@ -556,7 +556,7 @@ def load_network_track(
     osm = "openstreetmap" in str(top.get("copyright", "")).lower()
     credit = " (c) OpenStreetMap contributors, ODbL" if osm else ""
     named = [f.ident + ("" if fwd else " (reversed)") for f, fwd in parts]
-    if len(named) > 8:  # the whole chain is the entry's (in track.nc's config)
+    if len(named) > 8:  # the whole chain is the entry's (track.nc's track_options)
         named = [*named[:4], f"... {len(named) - 6} more ...", *named[-2:]]
     ways = ", ".join(named)
     track = track_from_polyline(

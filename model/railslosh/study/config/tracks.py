@@ -151,7 +151,9 @@ def _network_entries(entry: Mapping, i: int, study_irr, options: dict) -> list[d
             "name": t.name + suffix,
             "file": path,
             "irregularity": irr,
-            "options": dict(options),
+            # (in the options, which prepare_track passes to load_track: a file's tracks keep
+            # their params, and Snakemake its record of them)
+            "options": {**options, "network": t.entry()},
             "origin": None,
             "network": t.entry(),
             "entry": i,
