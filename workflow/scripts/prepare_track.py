@@ -19,6 +19,7 @@ def main(snakemake):
     with job_log(snakemake.log[0], job_name(snakemake)) as log:
         with warnings.catch_warnings(record=True) as caught:  # plausibility: in the log
             warnings.simplefilter("always", TrackWarning)
+            # (a track of an OSM network has its chain of ways in options["network"])
             track = load_track(snakemake.input[0], **options)
         for w in caught:
             log.warning("warning: %s", w.message)
