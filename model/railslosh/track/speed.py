@@ -1,0 +1,219 @@
+"""Line speed limits on the station grid, and the speed profile v(s) a train runs on them.
+
+Two steps (docs/speed.md):
+
+* :func:`limits_on_grid`: a step function of the line's limits (a limit from each position
+  on) to one limit per station, NaN where the source gives none.  A station takes the
+  LOWEST limit in force anywhere on ``[s_k, s_k + ds)`` and, on a step, on both sides of
+  it: a lower limit is then in force at the last station before its start, so the
+  profile (v^2 linear between stations) never exceeds a limit between stations.
+* :func:`speed_profile`: the running-time calculation of each run, vectorised over runs:
+  the ceiling ``min(speed_factor x limit, max_speed)`` (a higher limit only once the
+  train's whole length has passed its start), a forward pass at constant traction
+  acceleration and a backward pass at constant braking deceleration (v^2 linear in s in
+  each phase: ``v_k+1^2 = v_k^2 + 2 a ds``), with v = 0 at the stops when they are
+  honoured.
+
+SI units throughout (m, m/s, m/s^2); km/h only in the readers and the user-facing text.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from railslosh.errors import ParameterError, TrackError
+
+#: km/h -> m/s
+KMH = 1.0 / 3.6
+#: default train length (m) behind the front: a higher limit applies once the rear has
+#: passed its start.  500 m is a long European freight train (the TSI's standard
+#: maximum is 740 m; block trains of tank cars are typically 400-600 m): docs/speed.md
+TRAIN_LENGTH = 500.0
+#: the stations of a stop within this fraction of ds snap to the nearest station
+_SNAP = 1e-9
+
+
+def limits_on_grid(positions, limits, n_stations: int, ds: float) -> np.ndarray:
+    """(n_stations,) limits (the unit of ``limits``) of the step function that takes the
+    value ``limits[j]`` from ``positions[j]`` (m, ascending) to the next position (the last
+    one to the end of the line); NaN before the first position and where a limit is NaN.
+
+    Each station takes the lowest limit that is in force on ``[s_k, s_k + ds)`` or on
+    either side of a step at ``s_k`` (see the module's docstring)."""
+    p = np.asarray(positions, dtype=float)
+    v = np.asarray(limits, dtype=float)
+    if p.ndim != 1 or p.shape != v.shape:
+        raise TrackError("speed limits: positions and limits must be 1-D of the same length")
+    if p.size and np.any(np.diff(p) <= 0):
+        raise TrackError("speed limits: positions must be strictly increasing")
+    out = np.full(n_stations, np.inf)
+    ends = np.append(p[1:], math.inf)
+    for start, end, lim in zip(p, ends, v, strict=True):
+        if not math.isfinite(lim):
+            continue
+        lo = max(0, math.floor(start / ds + _SNAP))
+        hi = (
+            n_stations - 1 if math.isinf(end) else min(n_stations - 1, math.floor(end / ds + _SNAP))
+        )
+        if hi >= lo:
+            np.minimum(out[lo : hi + 1], lim, out=out[lo : hi + 1])
+    out[np.isinf(out)] = np.nan
+    return out
+
+
+def limit_steps(station_limit, station) -> list[tuple[float, float]]:
+    """The station limits as steps ``(from station m, limit)``, one per run of equal values
+    (NaN runs included), for ``track info`` and the report."""
+    lim = np.asarray(station_limit, dtype=float)
+    s = np.asarray(station, dtype=float)
+    same = (lim[1:] == lim[:-1]) | (np.isnan(lim[1:]) & np.isnan(lim[:-1]))
+    starts = np.concatenate(([0], np.flatnonzero(~same) + 1))
+    return [(float(s[i]), float(lim[i])) for i in starts]
+
+
+def train_ceiling(station_limit, ds: float, train_length: float = TRAIN_LENGTH) -> np.ndarray:
+    """The limit the train's front must keep at each station: the lowest station limit
+    over the train, from the front back ``train_length`` m (a lower limit applies when the
+    front reaches it, a higher one once the rear has passed its start).  NaN stays NaN
+    where the whole train is on stations without a limit (NaN counts as no limit)."""
+    lim = np.asarray(station_limit, dtype=float)
+    if not (math.isfinite(train_length) and train_length >= 0):
+        raise ParameterError(f"train_length must be >= 0 m, got {train_length!r}")
+    back = math.floor(train_length / ds + _SNAP)
+    if back == 0:
+        return lim.copy()
+    out = np.full(lim.size, np.inf)
+    known = np.where(np.isnan(lim), np.inf, lim)
+    for start, value in _runs(known):
+        stop = start[1] + back
+        np.minimum(out[start[0] : stop + 1], value, out=out[start[0] : stop + 1])
+    out[np.isinf(out)] = np.nan
+    return out
+
+
+def _runs(values: np.ndarray):
+    """((first, last) station, value) of each run of equal values."""
+    change = np.flatnonzero(values[1:] != values[:-1]) + 1
+    starts = np.concatenate(([0], change))
+    ends = np.concatenate((change - 1, [values.size - 1]))
+    for a, b in zip(starts, ends, strict=True):
+        yield (int(a), int(b)), float(values[a])
+
+
+def _per_run(value, name: str, *, low: float, low_open: bool = True) -> np.ndarray:
+    v = np.atleast_1d(np.asarray(value, dtype=float))
+    if v.ndim != 1:
+        raise ParameterError(f"{name} must be a scalar or a 1-D array of runs, got {v.shape}")
+    bad = ~np.isfinite(v) | ((v <= low) if low_open else (v < low))
+    if np.any(bad):
+        raise ParameterError(
+            f"{name} = {v[np.flatnonzero(bad)[0]]!r} (run {int(np.flatnonzero(bad)[0])}): "
+            f"must be finite and {'>' if low_open else '>='} {low:g}"
+        )
+    return v
+
+
+def speed_profile(
+    track,
+    *,
+    speed_factor=1.0,
+    max_speed,
+    acceleration,
+    braking,
+    stops=None,
+    honour_stops: bool = True,
+    start_speed=None,
+    train_length: float = TRAIN_LENGTH,
+    fallback_limit=None,
+    block: int = 256,
+) -> np.ndarray:
+    """(N, n_stations) speeds in m/s at the stations: each run's running-time calculation.
+
+    ``track``: a :class:`~railslosh.track.geometry.Track` with ``speed_limit`` (m/s per
+    station, NaN where unknown), or a pair ``(station, limit)`` of (n,) arrays on a uniform
+    grid.  ``speed_factor`` (1), ``max_speed`` (m/s), ``acceleration`` and ``braking``
+    (m/s^2, > 0): scalars or (N,) arrays of the runs (broadcast together).  ``stops``
+    (stations in m; None: the track's) are stations of v = 0 when ``honour_stops``; the run
+    starts at ``start_speed`` (m/s; None: from rest when a stop is at s = 0 and stops are
+    honoured, else at the ceiling).  ``fallback_limit`` (m/s, scalar or per run; None: the
+    run's ``max_speed``) stands for the limit where it is unknown (NaN).
+
+    The ceiling is ``min(speed_factor x limit, max_speed)`` with the limit of
+    :func:`train_ceiling`; the forward pass ``w_k = min(c_k, w_k-1 + 2 a ds)`` and the
+    backward pass ``w_k = min(w_k, w_k+1 + 2 b ds)`` on w = v^2 are evaluated in closed form
+    (each station's w from the station its phase began at: ``w_j + 2 a (s_k - s_j)``), in
+    blocks of ``block`` runs to bound the memory."""
+    if isinstance(track, tuple):
+        station, limit = (np.asarray(a, dtype=float) for a in track)
+        track_stops = ()
+    else:
+        station = track.station
+        limit = track.speed_limit
+        track_stops = track.stops
+        if limit is None:
+            raise ParameterError(
+                f"track {track.name!r} has no speed limits: it runs at a constant speed_kmh"
+            )
+    limit = np.asarray(limit, dtype=float)
+    n = station.size
+    if n < 2 or limit.shape != (n,):
+        raise ParameterError(f"speed limits: {limit.shape} values for {n} stations")
+    ds = float(station[1] - station[0])
+    f = _per_run(speed_factor, "speed_factor", low=0.0)
+    vmax = _per_run(max_speed, "max_speed (m/s)", low=0.0)
+    a = _per_run(acceleration, "acceleration (m/s^2)", low=0.0)
+    b = _per_run(braking, "braking (m/s^2)", low=0.0)
+    fb = vmax if fallback_limit is None else _per_run(fallback_limit, "fallback_limit", low=0.0)
+    try:
+        f, vmax, a, b, fb = np.broadcast_arrays(f, vmax, a, b, fb)
+    except ValueError:
+        raise ParameterError("speed_profile: the per-run arrays have different lengths") from None
+    runs = f.size
+    ceiling = train_ceiling(limit, ds, train_length)
+    unknown = np.isnan(ceiling)
+    stop_k = _stop_stations(track_stops if stops is None else stops, ds, n) if honour_stops else []
+    if start_speed is None:
+        v0 = np.zeros(runs) if 0 in stop_k else None
+    else:
+        v0 = np.broadcast_to(_per_run(start_speed, "start_speed", low=0.0, low_open=False), (runs,))
+    out = np.empty((runs, n))
+    for lo in range(0, runs, block):
+        sl = slice(lo, min(runs, lo + block))
+        lim = np.where(unknown, fb[sl, None], ceiling)
+        c = np.minimum(f[sl, None] * lim, vmax[sl, None])
+        w = c * c
+        if stop_k:
+            w[:, stop_k] = 0.0
+        if v0 is not None:
+            w[:, 0] = np.minimum(w[:, 0], v0[sl] * v0[sl])
+        w = _pass(w, 2.0 * a[sl] * ds)
+        w = _pass(w[:, ::-1], 2.0 * b[sl] * ds)[:, ::-1]
+        out[sl] = np.sqrt(w)
+    return out
+
+
+def _stop_stations(stops, ds: float, n: int) -> list[int]:
+    ks = sorted({int(round(float(x) / ds)) for x in stops})
+    bad = [k for k in ks if not 0 <= k < n]
+    if bad:
+        raise ParameterError(
+            f"stop at {bad[0] * ds:g} m lies outside the track 0..{(n - 1) * ds:g} m"
+        )
+    return ks
+
+
+def _pass(w: np.ndarray, step: np.ndarray) -> np.ndarray:
+    """``out_k = min(w_k, out_k-1 + step)`` along axis 1 (per-row ``step`` = 2 a ds), in
+    closed form: ``out_k = w_j + step (k - j)`` with j the station where the running
+    minimum of ``w_j - step j`` was last attained (at a ceiling, j = k: w_k itself)."""
+    n = w.shape[1]
+    k = np.arange(n, dtype=float)
+    key = w - step[:, None] * k
+    best = np.minimum.accumulate(key, axis=1)
+    # the station of the running minimum: the last station whose key is that minimum
+    at = np.where(key <= best, np.arange(n), 0)
+    j = np.maximum.accumulate(at, axis=1)
+    wj = np.take_along_axis(w, j, axis=1)
+    return np.minimum(w, wj + step[:, None] * (k - j))
