@@ -23,6 +23,7 @@ _ELEMENT_KEYS = (
     "cant_start",
     "cant_end",
     "label",
+    "speed_limit_kmh",
 )
 _YAML_KEYS = ("name", "description", "source", "notes", "elements")
 
@@ -150,6 +151,16 @@ def element_knots(el: dict, where: str) -> tuple[float, float, float, float, flo
     return length, k0, k1, u0, u1
 
 
+def element_limit(el: dict, where: str) -> float | None:
+    """The element's ``speed_limit_kmh`` (km/h; None: not given, the previous element's
+    limit goes on)."""
+    from railslosh.track.speed import check_limit_kmh
+
+    if not isinstance(el, dict) or el.get("speed_limit_kmh") in (None, ""):
+        return None
+    return check_limit_kmh(_number(el["speed_limit_kmh"], where, "speed_limit_kmh"), where)
+
+
 def track_from_elements(
     elements: list[tuple[float, float, float, float, float]],
     *,
@@ -157,8 +168,11 @@ def track_from_elements(
     ds: float,
     source: str,
     description: str = "",
+    limits_kmh: list[float | None] | None = None,
 ) -> Track:
-    """Exact knots of a design-element list (steps allowed at joints), resampled."""
+    """Exact knots of a design-element list (steps allowed at joints), resampled;
+    ``limits_kmh``: each element's speed limit (None: the previous one goes on; before the
+    first one given, no limit), stepping at the element boundaries."""
     lengths = np.array([e[0] for e in elements])
     ends = np.cumsum(lengths)
     # each element starts where the previous one ends (ends - lengths can round below it)
@@ -167,7 +181,18 @@ def track_from_elements(
     s = np.column_stack((starts, ends)).ravel()
     k = np.array([(e[1], e[2]) for e in elements]).ravel()
     u = np.array([(e[3], e[4]) for e in elements]).ravel()
-    return track_from_arrays(s, k, u, name=name, ds=ds, source=source, description=description)
+    track = track_from_arrays(s, k, u, name=name, ds=ds, source=source, description=description)
+    if not limits_kmh or all(v is None for v in limits_kmh):
+        return track
+    from railslosh.track.speed import KMH, with_limits
+
+    current, values = math.nan, []
+    for v in limits_kmh:
+        current = current if v is None else v
+        values.append(current * KMH)
+    return with_limits(
+        track, starts, values, source=f"speed_limit_kmh of the design elements of {source}"
+    )
 
 
 def _read_yaml(path: Path, ds: float) -> Track:
@@ -194,10 +219,12 @@ def _read_yaml(path: Path, ds: float) -> Track:
     if not isinstance(elements, list) or not elements:
         raise TrackError(f"{path}: 'elements' must be a non-empty list of design elements")
     knots = [element_knots(el, f"{path}: element {i}") for i, el in enumerate(elements, start=1)]
+    limits = [element_limit(el, f"{path}: element {i}") for i, el in enumerate(elements, start=1)]
     return track_from_elements(
         knots,
         name=str(data.get("name") or path.stem),
         ds=ds,
         source=str(path),
         description=" ".join(str(data.get("description") or "").split()),
+        limits_kmh=limits,
     )

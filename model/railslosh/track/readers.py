@@ -32,6 +32,7 @@ from railslosh.track.elements import (
     _number,
     _read_yaml,
     element_knots,
+    element_limit,
     track_from_elements,
 )
 from railslosh.track.geometry import DEFAULT_DS, Track, check_cant_side, track_from_arrays
@@ -40,7 +41,7 @@ from railslosh.track.polyline import chain_osm_line, load_geojson, read_json, tr
 
 __all__ = ["load_track", "write_track_csv", "chain_osm_line", "ELEMENT_KINDS"]
 
-_POINT_COLUMNS = ("station", "curvature", "radius", "cant")
+_POINT_COLUMNS = ("station", "curvature", "radius", "cant", "speed_limit_kmh")
 _XY_COLUMNS = ("x", "y")
 
 
@@ -199,9 +200,47 @@ def _read_ttobench(path: Path, ds: float, data: dict) -> Track:
     for key in ("description", "created by", "license"):
         if meta.get(key):
             parts.append(f"{key}: {meta[key]}")
-    return track_from_arrays(
+    track = track_from_arrays(
         s, k, None, name=ident, ds=ds, source=str(path), description="; ".join(parts)
     )
+    stop_m = [_number(x, f"{path}: stops", "stop") * f_stop for x in stop_values]
+    return _ttobench_limits(path, data, track, stop_m)
+
+
+def _ttobench_limits(path: Path, data: dict, track: Track, stops: list[float]) -> Track:
+    """TTOBench ``speed limits``: ``{units: {position, velocity}, values: [[position,
+    limit], ...]}``, a limit from each position on; and the ``stops``."""
+    from railslosh.track.speed import KMH, check_limit_kmh, with_limits
+
+    where = f"{path}: speed limits"
+    block = data.get("speed limits")
+    if block is None:
+        return with_limits(track, [], [], stops=stops)
+    values = block.get("values") if isinstance(block, dict) else None
+    if not isinstance(values, list) or not values:
+        raise TrackError(f"{where}: expected an object with a non-empty 'values' list")
+    units = block.get("units") if isinstance(block.get("units"), dict) else {}
+    f_pos = _length_unit(units.get("position"), f"{where}.units.position")
+    speed_unit = str(units.get("velocity", "km/h")).strip().lower()
+    to_kmh = {"km/h": 1.0, "kmh": 1.0, "m/s": 3.6}.get(speed_unit)
+    if to_kmh is None:
+        raise TrackError(
+            f"{where}.units.velocity: {units.get('velocity')!r} is not a speed unit railslosh "
+            "reads; allowed: km/h, m/s"
+        )
+    pos, lim = [], []
+    for i, row in enumerate(values, start=1):
+        at = f"{where}: entry {i}"
+        if not isinstance(row, list) or len(row) != 2:
+            raise TrackError(f"{at}: expected [position, speed limit], got {row!r}")
+        pos.append(_number(row[0], at, "position") * f_pos)
+        lim.append(check_limit_kmh(_number(row[1], at, "speed limit") * to_kmh, at, "limit") * KMH)
+        if i > 1 and pos[-1] <= pos[-2]:
+            raise TrackError(
+                f"{at}: position {pos[-1]:g} m is not after {pos[-2]:g} m; positions must be "
+                "strictly increasing"
+            )
+    return with_limits(track, pos, lim, stops=stops, source=f"TTOBench speed limits of {path}")
 
 
 # ---------------------------------------------------------------------- CSV
@@ -301,9 +340,10 @@ def _csv_points(path, header, header_line, table, name, ds, description, meta) -
             "'curvature' (1/m) "
             "or 'radius' (m, signed, blank or inf for straight)"
         )
-    s, k, u = [], [], []
+    s, k, u, lim = [], [], [], []
     for n, r in table:
         where = f"{path}: line {n}"
+        lim.append(element_limit(r, where))
         s.append(_number(r["station"], where, "station"))
         if len(s) > 1 and s[-1] <= s[-2]:
             raise TrackError(
@@ -323,8 +363,22 @@ def _csv_points(path, header, header_line, table, name, ds, description, meta) -
     if len(s) < 2:
         raise TrackError(f"{path}: a points CSV needs at least 2 rows, got {len(s)}")
     estimated = meta.get("estimated", "").strip().lower() in ("true", "yes", "1")
-    return track_from_arrays(
+    track = track_from_arrays(
         s, k, u, name=name, ds=ds, source=str(path), description=description, estimated=estimated
+    )
+    if all(v is None for v in lim):
+        return track
+    from railslosh.track.speed import KMH, with_limits
+
+    current, values = math.nan, []
+    for v in lim:  # a blank cell: the row before's limit goes on
+        current = current if v is None else v
+        values.append(current * KMH)
+    return with_limits(
+        track,
+        np.subtract(s, s[0]),
+        values,
+        source=f"speed_limit_kmh column of {path} (a limit from its row's station on)",
     )
 
 
@@ -341,7 +395,10 @@ def _csv_elements(path, header, header_line, table, name, ds, description) -> Tr
         element_knots({k: v for k, v in r.items() if v != ""}, f"{path}: line {n}")
         for n, r in table
     ]
-    return track_from_elements(knots, name=name, ds=ds, source=str(path), description=description)
+    limits = [element_limit(r, f"{path}: line {n}") for n, r in table]
+    return track_from_elements(
+        knots, name=name, ds=ds, source=str(path), description=description, limits_kmh=limits
+    )
 
 
 # ---------------------------------------------------------------------- writer

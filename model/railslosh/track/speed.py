@@ -49,7 +49,7 @@ def limits_on_grid(positions, limits, n_stations: int, ds: float) -> np.ndarray:
     if p.size and np.any(np.diff(p) <= 0):
         raise TrackError("speed limits: positions must be strictly increasing")
     out = np.full(n_stations, np.inf)
-    ends = np.append(p[1:], math.inf)
+    ends = np.append(p[1:], math.inf) if p.size else p
     for start, end, lim in zip(p, ends, v, strict=True):
         if not math.isfinite(lim):
             continue
@@ -217,3 +217,60 @@ def _pass(w: np.ndarray, step: np.ndarray) -> np.ndarray:
     j = np.maximum.accumulate(at, axis=1)
     wj = np.take_along_axis(w, j, axis=1)
     return np.minimum(w, wj + step[:, None] * (k - j))
+
+
+# ---------------------------------------------------------------------- the readers' side
+#: highest limit (km/h) a track file may give (above any line's; the registry's speed cap)
+MAX_LIMIT_KMH = 400.0
+
+
+def check_limit_kmh(value: float, where: str, what: str = "speed_limit_kmh") -> float:
+    """A limit read from a file (km/h): positive, at most :data:`MAX_LIMIT_KMH`."""
+    if not (0.0 < value <= MAX_LIMIT_KMH):
+        raise TrackError(
+            f"{where}: {what} {value:g} km/h is not a speed limit; allowed: "
+            f"(0, {MAX_LIMIT_KMH:g}] km/h"
+        )
+    return value
+
+
+def with_limits(track, positions, limits_ms, *, stops=(), source: str = ""):
+    """``track`` with the limits of the step function ``(positions m, limits m/s)`` on its
+    grid (:func:`limits_on_grid`), its ``stops`` (m, clipped to the track) and their
+    ``source``; no finite limit at all: ``speed_limit`` stays None (stops are kept)."""
+    import dataclasses
+
+    lim = limits_on_grid(positions, limits_ms, track.n_stations, track.ds)
+    known = np.isfinite(lim)
+    stops = tuple(sorted({min(max(float(x), 0.0), track.length) for x in stops}))
+    if not known.any():
+        return dataclasses.replace(track, stops=stops)
+    share = 1.0 - known.mean()
+    text = source + (f"; {share:.1%} of the line without a limit" if share > 0 else "")
+    return dataclasses.replace(track, speed_limit=lim, stops=stops, speed_limit_source=text)
+
+
+def describe_limits(track, *, fallback: str = "the train's max_speed_kmh") -> list[str]:
+    """Lines for ``track info``: the steps (km, km/h), the share without a limit and its
+    fallback, the stops."""
+    if track.speed_limit is None:
+        lines = ["speed limits: none in the file (constant speed_kmh per run)"]
+    else:
+        steps = limit_steps(track.speed_limit, track.station)
+        lim = track.speed_limit[np.isfinite(track.speed_limit)] / KMH
+        lines = [
+            f"speed limits: {len(steps)} steps, {lim.min():.0f}-{lim.max():.0f} km/h "
+            f"({track.speed_limit_source or 'source not recorded'})"
+        ]
+        for s, v in steps:
+            value = "none (fallback)" if np.isnan(v) else f"{v / KMH:.0f} km/h"
+            lines.append(f"  from km {s / 1000:.3f}: {value}")
+        unknown = float(np.mean(np.isnan(track.speed_limit)))
+        if unknown > 0:
+            lines.append(f"  without a limit: {unknown:.1%} of the line (fallback: {fallback})")
+    if track.stops:
+        where = ", ".join(f"km {s / 1000:.3f}" for s in track.stops)
+        lines.append(f"stops: {len(track.stops)} ({where})")
+    else:
+        lines.append("stops: none")
+    return lines
