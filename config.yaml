@@ -5,25 +5,32 @@ study: default
 # Track files, any format of docs/tracks.md; a track's name is its file stem.  A mapping
 # {file, name, irregularity} is a scenario: the same file with track irregularities
 # (docs/irregularities.md); the report sets each beside its smooth track.
+# The bundled tracks carry speed limits (speed_limit_kmh per element): each run follows its
+# speed profile along the line (docs/speed.md).  paper-path has no cant in its file (the
+# paper's assumption): here it gets the design rule's at its 70 km/h limit (docs/tracks.md).
 tracks:
-  - tracks/paper-path.yaml
+  - {file: tracks/paper-path.yaml, cant: design_rule, design_speed_kmh: 70}
   - tracks/mountain-freight.yaml
   - tracks/main-line.yaml
-  - {file: tracks/paper-path.yaml, irregularity: {spectrum: erri, level: low}}
+  - {file: tracks/paper-path.yaml, cant: design_rule, design_speed_kmh: 70,
+     irregularity: {spectrum: erri, level: low}}
   - {file: tracks/mountain-freight.yaml, irregularity: {spectrum: erri, level: low}}
   - {file: tracks/main-line.yaml, irregularity: {spectrum: erri, level: low}}
 track_options:
   ds: 0.5          # m, station step of the simulation
 
-# Sampled parameters: names as in docs/model.md (SI units), plus speed_kmh (km/h),
-# damage_exponent (the power n of the damage law) and the irregularity factors: the
-# amplitude factor on the spectrum and the realisation (a pool of irregularity.pool tracks);
-# on the smooth tracks the two have no effect (their indices there are zero).
+# Sampled parameters: names as in docs/model.md (SI units), plus speed_factor (the running
+# speed as a fraction of the line's limit; the train's max_speed_kmh, acceleration and
+# braking take their defaults, docs/speed.md; a study of tracks without limits samples
+# speed_kmh instead), damage_exponent (the power n of the damage law) and the irregularity
+# factors: the amplitude factor on the spectrum and the realisation (a pool of
+# irregularity.pool tracks); on the smooth tracks the two have no effect (their indices
+# there are zero).
 parameters:
   fill_level:         {distribution: uniform, low: 0.3,   high: 0.9,   unit: "1"}
   liquid_damping:     {distribution: uniform, low: 1000,  high: 5000,  unit: N m s/rad}
   spring_stiffness:   {distribution: uniform, low: 3.5e+6, high: 6.5e+6, unit: N/m}
-  speed_kmh:          {distribution: uniform, low: 30,    high: 70,    unit: km/h}
+  speed_factor:       {distribution: uniform, low: 0.8,   high: 1.05,  unit: "1"}
   damage_exponent:    {distribution: uniform, low: 3,     high: 4,     unit: "1"}
   irregularity_scale: {distribution: uniform, low: 0.5,   high: 1.0,   unit: "1"}
   irregularity_seed:  {distribution: uniform, low: 0,     high: 1,     unit: "1"}

@@ -17,6 +17,9 @@
 #  - Transitions (clothoids, curvature linear in s) 60-70 m; no cant (the paper uses
 #    a = v^2/r, eq. 10); straights of 250 m at the start (the car starts at rest on a
 #    straight) and 200 m at the end.
+#  - Speed limit: one constant 70 km/h (the top of the paper's speeds 30-50-70 km/h),
+#    for studies that run the line's speed profile; the paper reproduction itself runs
+#    at the paper's constant speeds and ignores it (docs/speed.md).
 # Signs: radius > 0 = left-hand curve in the running direction, < 0 = right-hand.
 name: paper-path
 description: >-
@@ -27,7 +30,7 @@ description: >-
   paper gives no coordinates, radii other than 2000 m and 229 m are chosen.
 source: written for railslosh from the paper's text and figures (see docs/tracks.md)
 elements:
-  - {kind: straight, length: 250, label: start straight}
+  - {kind: straight, length: 250, label: start straight, speed_limit_kmh: 70}
   - {kind: transition, length: 60, radius_start: inf, radius_end: 2000}
   - {kind: arc, length: 300, radius: 2000, label: "left curve, 2000 m part"}
   - {kind: transition, length: 60, radius_start: 2000, radius_end: 800}

@@ -7,6 +7,8 @@ tracks:
   - tracks/main-line.yaml
   - {file: tracks/main-line.yaml, name: main-line-fra,
      irregularity: {spectrum: fra, band: [3, 150], seed: 11, pool: 4}}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}
 parameters:
   liquid_damping:     {distribution: uniform, low: 1000, high: 5000}
   speed_kmh:          {distribution: uniform, low: 30,   high: 70}

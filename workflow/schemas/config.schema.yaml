@@ -42,6 +42,7 @@ properties:
         allow_reverse_cant: {type: boolean}
         cant: {enum: [from_file, design_rule, none], description: "this track's cant (docs/tracks.md)"}
         design_speed_kmh: {type: [number, "null"], exclusiveMinimum: 0, description: "the line's speed (km/h) for cant: design_rule"}
+        speed_limits: {description: "this track's speed limits: from_file | none (constant speed_kmh) | a limit in km/h | [[from_m, limit_kmh], ...] (docs/speed.md; checked by railslosh.study.config)"}
         origin:
           type: object
           additionalProperties: false
@@ -63,6 +64,7 @@ properties:
       allow_reverse_cant: {type: boolean, default: false, description: "accept cant on the inner rail of a curve (real reverse-cant data)"}
       cant: {enum: [from_file, design_rule, none], default: from_file, description: "the cant: the file's, the design rule's at design_speed_kmh, or none (docs/tracks.md)"}
       design_speed_kmh: {type: [number, "null"], exclusiveMinimum: 0, default: null, description: "km/h, the line's speed for cant: design_rule (until the speed limits feed it)"}
+      speed_limits: {default: from_file, description: "the tracks' speed limits: from_file | none (constant speed_kmh) | a limit in km/h | [[from_m, limit_kmh], ...] (docs/speed.md)"}
   parameters:
     type: object
     minProperties: 2
@@ -104,6 +106,8 @@ properties:
       lead_in: {type: number, minimum: 0, maximum: 10000, default: 100.0, description: "m, the transition from a straight into a track that starts in a curve (docs/model.md); at most 10 km"}
       cant_roll: {type: boolean, default: true, description: "the cant and the cross-level roll the car (docs/model.md); false: the paper's assumption"}
       channels: {type: array, items: {type: string}, default: [], description: "excitation channels added to each track's own (railslosh.excitation.CHANNELS; docs/architecture.md)"}
+      honour_stops: {type: boolean, default: true, description: "a track's speed profile comes to rest at the stops of its file (docs/speed.md)"}
+      train_length: {type: number, minimum: 0, maximum: 3000, default: 500.0, description: "m, a higher speed limit applies once the train's rear has passed its start (docs/speed.md)"}
   sampling:
     type: object
     additionalProperties: false

@@ -19,6 +19,7 @@ from railslosh.damage.layout import axle_layout
 from railslosh.simulation.response import natural_modes, simulate
 from railslosh.simulation.setup import as_track
 from railslosh.track.geometry import Track
+from railslosh.track.speed import apply_speed_limits_option
 
 from .beyond import IrregularStudy
 from .beyond import study as irregular_study
@@ -245,7 +246,8 @@ def compute(track_path, settings: Settings | None = None) -> Reproduction:
         t0 = t
         log.info("%-14s %6.2f s", name, timings[name])
 
-    trk = as_track(track_path)
+    # the paper's constant speeds whatever limits the track file gives (docs/speed.md)
+    trk = apply_speed_limits_option(as_track(track_path), "none", "paper track")
     dampings = np.array(list(DAMPINGS.values()))
     free = free_responses(s, dampings)
     tick("free response")

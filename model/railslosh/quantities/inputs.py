@@ -2,8 +2,9 @@
 
 ``PARAMETERS`` are the vehicle parameters (the paper's Table 1; SI units), ``RUN_QUANTITIES``
 the per-run quantities that are not vehicle properties (``speed_kmh`` in km/h at this
-user-facing edge, ``damage_exponent``).  ``INPUTS`` is both: everything a study can sample
-or fix.  Each entry has its unit, its allowed range and its default, once.
+user-facing edge, ``damage_exponent``, the speed profile's ``speed_factor``,
+``max_speed_kmh``, ``acceleration`` and ``braking``).  ``INPUTS`` is both: everything a
+study can sample or fix.  Each entry has its unit, its allowed range and its default, once.
 """
 
 from __future__ import annotations
@@ -219,6 +220,49 @@ RUN_QUANTITIES: dict[str, ParameterSpec] = {
         # up to 400 km/h: above any freight or tank-car service speed
         _S("speed_kmh", 50.0, "km/h", "running speed", "v", 0.0, MAX_SPEED_KMH, low_open=True),
         _S("damage_exponent", 4.0, "1", "exponent n of the power law", "n", 1.0, 10.0),
+        # the speed profile of a track with speed limits (railslosh.track.speed,
+        # docs/speed.md: the defaults and their sources)
+        _S(
+            "speed_factor",
+            1.0,
+            "1",
+            "running speed as a fraction of the line's speed limit",
+            "f_v",
+            0.0,
+            1.5,
+            low_open=True,
+        ),
+        # UIC wagon speed regimes: "S" 100 km/h loaded (most EU tank wagons), "SS" 120 km/h
+        _S(
+            "max_speed_kmh",
+            100.0,
+            "km/h",
+            "the train's maximum speed",
+            "v_max",
+            0.0,
+            MAX_SPEED_KMH,
+            low_open=True,
+        ),
+        _S(
+            "acceleration",
+            0.15,
+            "m/s2",
+            "traction acceleration of the train (constant: v^2 linear in s)",
+            "a",
+            0.0,
+            2.0,
+            low_open=True,
+        ),
+        _S(
+            "braking",
+            0.35,
+            "m/s2",
+            "service braking deceleration of the train (constant)",
+            "b",
+            0.0,
+            3.0,
+            low_open=True,
+        ),
         # model-form uncertainty: a categorical factor as a uniform variable (docs/workflow.md)
         _S(
             "sloshing_model_factor",

@@ -55,6 +55,7 @@ def load_track(
     allow_reverse_cant: bool = False,
     cant: str = "from_file",
     design_speed_kmh: float | None = None,
+    speed_limits="from_file",
 ) -> Track:
     """Read a track file (format chosen by extension and content) onto the grid of step ``ds`` (m).
 
@@ -64,13 +65,18 @@ def load_track(
     formats, so one set of options can serve a list of tracks of mixed formats.  Cant on the
     inner rail of a curve is an error naming the station unless ``allow_reverse_cant``.
     ``cant``: ``from_file`` (default), ``design_rule`` (at ``design_speed_kmh``) or ``none``
-    (:func:`railslosh.track.cant.apply_cant_option`, docs/tracks.md)."""
+    (:func:`railslosh.track.cant.apply_cant_option`, docs/tracks.md).  ``speed_limits``:
+    ``from_file`` (default), ``none``, a limit in km/h or steps ``[[from_m, limit_kmh], ...]``
+    (:func:`railslosh.track.speed.apply_speed_limits_option`, docs/speed.md)."""
     from railslosh.track.cant import apply_cant_option
+    from railslosh.track.speed import apply_speed_limits_option
 
     if isinstance(path, Track):
+        path = apply_speed_limits_option(path, speed_limits, f"{path.name}: speed_limits")
         return apply_cant_option(path, cant, design_speed_kmh, where=path.name)
     track = _load(path, ds, smoothing_length, line_name)
     track = check_cant_side(track, str(path), allow_reverse_cant)
+    track = apply_speed_limits_option(track, speed_limits, f"{path}: speed_limits")
     track = apply_cant_option(track, cant, design_speed_kmh, where=str(path))
     check_track(track, str(path))  # warnings: a tight radius, cant on a straight
     return track

@@ -38,6 +38,7 @@ from railslosh.study.config.tracks import (  # noqa: F401  (re-exported)
     RESERVED_TRACK_NAMES,
     TRACK_NAME,
     TRACK_SUFFIXES,
+    check_speed_rule,
     check_tracks,
     scenario_pairs,
     track_entries,
@@ -442,6 +443,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
     check_irregularity(cfg, sampled, _fail)
     check_sampling(cfg["sampling"], _fail)
     check_tracks(cfg, _fail)
+    check_speed_rule(cfg, _fail)
     _check_geometry(cfg)
     check_model(cfg, _fail)
     check_size(cfg, _fail)

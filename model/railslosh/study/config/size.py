@@ -24,7 +24,7 @@ from pathlib import Path
 
 from railslosh.memory import BYTES_PER_STATION, cores, physical_memory, size
 from railslosh.study.config.sampling import levels, runs_per_base
-from railslosh.study.config.tracks import track_entries
+from railslosh.study.config.tracks import has_speed_limits, track_entries
 
 #: jobs above which Snakemake's DAG (one job per chunk and track) takes too long to build
 MAX_JOBS = 100_000
@@ -106,8 +106,12 @@ def study_size(cfg: Mapping) -> dict:
             runs * (2 * segments * 8 + BYTES_PER_RUN),
             ", or raise model.segment_length",
         )
+        # a track with limits: the chunk's speed profiles, (runs, stations) float64 m/s
+        profiles = min(chunk, runs) * stations * 8 if has_speed_limits(e) else 0
         memory[f"a simulate job of track {e['name']}"] = (
-            min(chunk, runs) * (2 * segments * 8 + BYTES_PER_RUN) + stations * BYTES_PER_STATION,
+            min(chunk, runs) * (2 * segments * 8 + BYTES_PER_RUN)
+            + stations * BYTES_PER_STATION
+            + profiles,
             ", lower chunk_size, or raise track_options.ds",
         )
     what, (need, hint) = max(memory.items(), key=lambda kv: kv[1][0])

@@ -15,9 +15,11 @@ a wildcard value: letters, digits, ``_ . -``.
 A mapping also takes its own track options, which override the study's ``track_options``
 for that track: ``line_name``, ``ds``, ``cant`` (``from_file | design_rule | none``),
 ``design_speed_kmh`` (the line's speed for the design rule; km/h), ``smoothing_length``,
-``allow_reverse_cant`` (docs/workflow.md).  They are all checked here, before any job runs:
+``allow_reverse_cant``, ``speed_limits`` (``from_file | none | <km/h> | [[from_m, limit_kmh],
+...]``, docs/speed.md) (docs/workflow.md).  They are all checked here, before any job runs:
 a GeoJSON file with several lines needs a ``line_name`` that names one of them, the design
-rule a design speed.
+rule a design speed.  A track with speed limits runs each run's speed profile; a study that
+samples or fixes ``speed_kmh`` is refused for it (:func:`check_speed_rule`).
 """
 
 from __future__ import annotations
@@ -45,7 +47,10 @@ TRACK_OPTIONS = (
     "allow_reverse_cant",
     "cant",
     "design_speed_kmh",
+    "speed_limits",
 )
+#: the run quantities of the speed profile (docs/speed.md)
+PROFILE_QUANTITIES = ("speed_factor", "max_speed_kmh", "acceleration", "braking")
 
 
 def _label(irr: Mapping) -> str:
@@ -179,6 +184,12 @@ def _check_options(cfg: Mapping, entry: dict, where: str, fail) -> None:
             fail(f"{where} ({path}): {exc}")
     elif speed is not None:
         fail(f"{where}.design_speed_kmh: only used with cant: design_rule (cant is {cant!r})")
+    from railslosh.track.speed import check_speed_limits_option
+
+    try:
+        check_speed_limits_option(opts.get("speed_limits"), f"{where}.speed_limits")
+    except TrackError as exc:
+        fail(str(exc))
     if Path(path).suffix.lower() == ".geojson" and Path(path).is_file():
         from railslosh.track.polyline import check_line_choice
 
@@ -219,3 +230,89 @@ def scenario_pairs(cfg: Mapping) -> list[tuple[str, str]]:
         if not e["irregularity"]:
             smooth.setdefault(key(e), e["name"])
     return [(smooth[key(e)], e["name"]) for e in entries if e["irregularity"] and key(e) in smooth]
+
+
+#: whether the GeoJSON/OSM reader keeps the ways' ``maxspeed`` as the track's limits (the
+#: OSM reader's part of issue 22; until it does, a GeoJSON track runs at constant speed_kmh)
+GEOJSON_KEEPS_LIMITS = False
+
+
+def has_speed_limits(entry: Mapping) -> bool:
+    """Whether a track entry runs a speed profile: its ``speed_limits`` option gives limits,
+    or it is ``from_file`` (the default) and the file has limits (:func:`file_has_limits`)."""
+    option = entry["options"].get("speed_limits")
+    if option == "none":
+        return False
+    if option not in (None, "from_file"):
+        return True
+    return file_has_limits(entry["file"])
+
+
+def file_has_limits(path) -> bool:
+    """Whether a track file gives speed limits, read without numpy: TTOBench ``speed limits``,
+    a CSV's ``speed_limit_kmh`` column, ``speed_limit_kmh`` on a YAML design element.  A
+    GeoJSON/OSM file: :data:`GEOJSON_KEEPS_LIMITS` (whether its reader keeps ``maxspeed``;
+    then any ``maxspeed`` tag counts).  An unreadable file: False (its reader says what is
+    wrong)."""
+    import json
+
+    p = Path(path)
+    suffix = p.suffix.lower()
+    try:
+        text = p.read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError):
+        return False
+    if suffix == ".geojson":
+        return GEOJSON_KEEPS_LIMITS and '"maxspeed' in text
+    if suffix == ".json":
+        try:
+            data = json.loads(text)
+        except ValueError:
+            return False
+        if isinstance(data, dict) and "speed limits" in data:
+            return True
+        return GEOJSON_KEEPS_LIMITS and '"maxspeed' in text  # a GeoJSON in a .json file
+    if suffix in (".yaml", ".yml"):
+        import yaml
+
+        try:
+            data = yaml.safe_load(text)
+        except yaml.YAMLError:
+            return False
+        elements = data.get("elements") if isinstance(data, dict) else None
+        return isinstance(elements, list) and any(
+            isinstance(e, dict) and e.get("speed_limit_kmh") not in (None, "") for e in elements
+        )
+    if suffix == ".csv":
+        from railslosh.io.csvtable import split_table
+
+        _, header, _, rows = split_table(text)
+        if not header or "speed_limit_kmh" not in header:
+            return False
+        col = header.index("speed_limit_kmh")
+        return any(len(c) > col and c[col].strip() for _, c in rows)
+    return False
+
+
+def check_speed_rule(cfg: Mapping, fail) -> None:
+    """The rule of docs/speed.md: a track with speed limits runs each run's speed profile
+    (line limit x speed_factor, max_speed_kmh, acceleration, braking), so a study that
+    samples or fixes ``speed_kmh`` is refused for it: ``fail(message)`` naming the track and
+    the key, before any job runs.  A track without limits keeps the constant speed_kmh."""
+    given = [
+        f"{key}.speed_kmh" for key in ("parameters", "fixed") if "speed_kmh" in (cfg.get(key) or {})
+    ]
+    if not given:
+        return
+    for i, entry in enumerate(track_entries(cfg)):
+        if has_speed_limits(entry):
+            option = entry["options"].get("speed_limits")
+            origin = "its file's limits" if option in (None, "from_file") else "speed_limits"
+            fail(
+                f"tracks[{i}] ({entry['file']}) has speed limits ({origin}) and the study gives "
+                f"{given[0]}: a track with limits runs a speed profile (docs/speed.md). Sample "
+                f"or fix speed_factor (a fraction of the limits; also max_speed_kmh, "
+                f"acceleration, braking) instead of speed_kmh, or run this track at a constant "
+                f"speed with tracks[{i}].speed_limits: none (the entry as a mapping: "
+                f"{{file: {entry['file']}, speed_limits: none}})"
+            )

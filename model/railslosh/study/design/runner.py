@@ -19,6 +19,7 @@ from railslosh.quantities.inputs import (
 )
 from railslosh.quantities.outputs import UNLOADING_LIMIT
 from railslosh.simulation.lead_in import DEFAULT_LEAD_IN
+from railslosh.track.speed import TRAIN_LENGTH
 
 log = logging.getLogger(__name__)
 
@@ -37,6 +38,8 @@ MODEL_DEFAULTS = {
     "lead_in": DEFAULT_LEAD_IN,
     "cant_roll": True,
     "channels": [],
+    "honour_stops": True,
+    "train_length": TRAIN_LENGTH,
 }
 
 
@@ -140,6 +143,12 @@ def _run(
     """One group of runs: their inputs, the range check, the simulation, then what failed
     or lost a wheel's contact, and the flags ``stable`` (computed), ``valid``, ``failure``."""
     params, run_q, table1 = _inputs(sub, fixed)
+    if track.speed_limit is not None and ("speed_kmh" in sub.data_vars or "speed_kmh" in fixed):
+        raise StudyError(  # (the configuration's check_speed_rule refuses it before any job)
+            f"track {track.name!r} has speed limits ({track.speed_limit_source}): its runs follow "
+            "a speed profile and take speed_factor, not speed_kmh (docs/speed.md); sample "
+            "speed_factor, or set the track's speed_limits: none"
+        )
     ok, reason = _in_range(params, run_q)
     res = _simulate(track, params, run_q, ok, table1, model, backend, profile)
     unstable = ~res["stable"].values.astype(bool) & ok
@@ -192,18 +201,25 @@ def _in_range(params: dict, run_q: dict) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _simulate(track, params, run_q, ok, table1, model, backend, profile) -> xr.Dataset:
-    """damage_batch of the runs, the out-of-range ones on Table 1's values (masked later)."""
+    """damage_batch of the runs, the out-of-range ones on Table 1's values (masked later):
+    at each run's speed profile on a track with speed limits, else at its constant
+    speed_kmh."""
     from railslosh.damage.batch import damage_batch
 
     safe = {k: np.where(ok, v, table1[k]) for k, v in params.items()}
-    speed, expo = (
-        np.where(ok, run_q[k], RUN_QUANTITIES[k].default) for k in ("speed_kmh", "damage_exponent")
-    )
+
+    def run_values(name):
+        return np.where(ok, run_q[name], RUN_QUANTITIES[name].default)
+
+    if track.speed_limit is None:
+        speed = {"speed_kmh": run_values("speed_kmh")}
+    else:
+        speed = {"speed_profile": run_profiles(track, run_values, model)}
     return damage_batch(
         track,
         safe,
-        speed_kmh=speed,
-        exponent=expo,
+        **speed,
+        exponent=run_values("damage_exponent"),
         layout=model["layout"],
         cars=int(model["cars"]),
         segment_length=float(model["segment_length"]),
@@ -216,6 +232,26 @@ def _simulate(track, params, run_q, ok, table1, model, backend, profile) -> xr.D
         lead_in=float(model["lead_in"]),
         cant_roll=bool(model["cant_roll"]),
         channels=tuple(model.get("channels") or ()),
+    )
+
+
+def run_profiles(track, values, model: Mapping) -> np.ndarray:
+    """(N, n_stations) speeds (m/s) of the runs on a track with limits: the running-time
+    calculation of :func:`railslosh.track.speed.speed_profile` with each run's
+    ``speed_factor``, ``max_speed_kmh``, ``acceleration``, ``braking`` (``values(name)``:
+    the runs' values) and the model's ``honour_stops`` and ``train_length``."""
+    from railslosh.constants import KMH
+    from railslosh.track.speed import speed_profile
+
+    model = {**MODEL_DEFAULTS, **model}
+    return speed_profile(
+        track,
+        speed_factor=values("speed_factor"),
+        max_speed=values("max_speed_kmh") * KMH,
+        acceleration=values("acceleration"),
+        braking=values("braking"),
+        honour_stops=bool(model["honour_stops"]),
+        train_length=float(model["train_length"]),
     )
 
 
