@@ -459,9 +459,8 @@ def test_memory_estimate_of_a_simulate_job(monkeypatch):
     from railslosh.study.config import size as config_size
 
     cfg = load_config("tiny")
-    cfg["track_options"] = {
-        "ds": 0.01
-    }  # main-line: (8000 m + 100 m lead-in) / 0.01 m + 1 = 810001 stations
+    # main-line: (8000 m + 100 m lead-in) / 0.01 m + 1 = 810001 stations; at constant speed
+    cfg["track_options"] = {"ds": 0.01, "speed_limits": "none"}
     monkeypatch.setattr(config_size, "physical_memory", lambda: 100 * 2**20)
     text = _refused(cfg)
     # 40 runs x (2 x 800 segments x 8 B + 512 B) + 8.1e5 stations x 256 B = 198.3 MiB

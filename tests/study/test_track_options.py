@@ -78,7 +78,7 @@ def test_entry_options_override_the_study_options():
                     "design_speed_kmh": 60,
                 },
             ],
-            track_options={"ds": 0.5},
+            track_options={"ds": 0.5, "speed_limits": "none"},
         ),
         SCHEMA,
     )
