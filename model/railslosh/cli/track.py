@@ -137,6 +137,10 @@ def cmd_info(args) -> int:
     width = max(len(k) for k, _ in rows) + 1
     for key, value in rows:
         print(f"{key + ':':<{width}} {value}")
+    from railslosh.track.speed import describe_limits
+
+    for line in describe_limits(track):  # the steps (km, km/h), the share without, the stops
+        print(line)
     if starts_in_curve(track):
         print(
             f"warning: the track starts inside a curve (curvature {track.curvature[0]:+.4g} 1/m, "
