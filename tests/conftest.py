@@ -30,6 +30,7 @@ FIGS = [
     "scatter",
     "profiles",
     "validity",
+    "speed",
     "map-damage",
     "map-dominant",
     "along-track",

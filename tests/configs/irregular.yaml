@@ -7,8 +7,6 @@ tracks:
   - tracks/main-line.yaml
   - {file: tracks/main-line.yaml, name: main-line-fra,
      irregularity: {spectrum: fra, band: [3, 150], seed: 11, pool: 4}}
-# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
-track_options: {speed_limits: none}
 parameters:
   liquid_damping:     {distribution: uniform, low: 1000, high: 5000}
   speed_kmh:          {distribution: uniform, low: 30,   high: 70}
@@ -23,3 +21,5 @@ outputs:
   - {quantity: hot_spot_ratio, transform: log}
 chunk_size: 96
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}

@@ -2,8 +2,6 @@
 #   snakemake --cores 2 --configfile tests/configs/morris.yaml
 study: morris
 tracks: [tracks/paper-path.yaml]
-# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
-track_options: {speed_limits: none}
 parameters:
   fill_level:      {distribution: uniform, low: 0.3,  high: 0.9}
   liquid_damping:  {distribution: uniform, low: 1000, high: 5000}
@@ -17,3 +15,5 @@ outputs:
   - {quantity: sloshing_effect_damped}
 chunk_size: 100
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}

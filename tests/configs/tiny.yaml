@@ -5,8 +5,6 @@ study: tiny
 tracks:
   - tracks/paper-path.yaml
   - tracks/main-line.yaml
-# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
-track_options: {speed_limits: none}
 parameters:
   fill_level:      {distribution: uniform, low: 0.3,  high: 0.9}
   liquid_damping:  {distribution: uniform, low: 1000, high: 5000}
@@ -21,3 +19,5 @@ outputs:
 chunk_size: 40
 figures: {svg: true}   # (the default is PNG only: the SVG path is tested here)
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}

@@ -3,8 +3,6 @@
 #   snakemake --cores 2 --configfile tests/configs/two-params.yaml
 study: two-params
 tracks: [tracks/paper-path.yaml]
-# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
-track_options: {speed_limits: none}
 parameters:
   fill_level: {distribution: uniform, low: 0.4, high: 0.8}
   speed_kmh:  {distribution: uniform, low: 40,  high: 60}
@@ -16,3 +14,5 @@ outputs:
   - {quantity: hot_spot_ratio, transform: log}
 chunk_size: 64
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}

@@ -8,8 +8,6 @@ study: until-ci
 tracks:
   - tracks/paper-path.yaml
   - tracks/main-line.yaml
-# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
-track_options: {speed_limits: none}
 parameters:
   fill_level:      {distribution: uniform, low: 0.3,  high: 0.9}
   liquid_damping:  {distribution: uniform, low: 1000, high: 5000}
@@ -23,3 +21,5 @@ outputs:
   - {quantity: sloshing_effect_damped}
 chunk_size: 160
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}

@@ -74,6 +74,7 @@ rule figures:
         runs=f"{RESULTS}/{{track}}/runs.nc",
         indices=f"{RESULTS}/{{track}}/indices.nc",
         field=f"{RESULTS}/{{track}}/field.nc",
+        track=f"{RESULTS}/{{track}}/track.nc",
     output:
         indices=study_figure("indices", "../report/indices.rst", "Sensitivity indices"),
         convergence=study_figure(
@@ -82,6 +83,7 @@ rule figures:
         scatter=study_figure("scatter", "../report/scatter.rst", "Scatter plots"),
         profiles=study_figure("profiles", "../report/profiles.rst", "Damage profiles"),
         validity=study_figure("validity", "../report/validity.rst", "Validity"),
+        speed=study_figure("speed", "../report/speed.rst", "Speed profile"),
         map_damage=study_figure("map-damage", "../report/maps.rst", "Maps"),
         map_dominant=study_figure("map-dominant", "../report/maps.rst", "Maps"),
         along_track=study_figure(
@@ -102,6 +104,8 @@ rule figures:
     params:
         outputs=STUDY["outputs"],
         svg=STUDY["figures"]["svg"],
+        fixed=STUDY["fixed"],
+        model=STUDY["model"],
         # what the plan views' coordinates are (the captions of the HTML report say it)
         plan=lambda w: plan_kind(w.track),
     script:

@@ -72,7 +72,7 @@ UNTIL_CI = STUDY["sampling"].get("until_ci") is not None
 LEVELS = study_sampling.levels(STUDY)
 CHUNKS = study_sampling.chunk_ranges(STUDY)
 N_CHUNKS = len(CHUNKS)
-FIGURES = ["indices", "convergence", "scatter", "profiles", "validity"]
+FIGURES = ["indices", "convergence", "scatter", "profiles", "validity", "speed"]
 # the maps and along-track figures of the field rule (docs/field.md)
 FIELD_FIGURES = ["map-damage", "map-dominant", "along-track"]
 

@@ -12,8 +12,10 @@ from railslosh.study.report.plots import (
     plot_message,
     plot_profiles,
     plot_scatter,
+    plot_speed_profile,
     plot_validity,
 )
+from railslosh.track.store import read_track_netcdf
 
 
 def main(snakemake):
@@ -33,6 +35,9 @@ def main(snakemake):
             plot_scatter(runs, params, snakemake.params.outputs[0], out.scatter)
             plot_profiles(runs, out.profiles)
             plot_validity(runs.drop_vars("damage_profile", errors="ignore"), ind, out.validity)
+            track = read_track_netcdf(snakemake.input.track)
+            p = snakemake.params
+            plot_speed_profile(track, runs, out.speed, fixed=p.fixed, model=p.model)
         _field_figures(field, out)
         log.info("wrote %s", ", ".join(out))  # (out: with figures.svg, the SVGs too)
 

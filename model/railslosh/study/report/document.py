@@ -260,7 +260,12 @@ def track_section(name, file, runs, field, track, headline, *, labels, config, r
         "track.md",
         name=name,
         input=input_text(
-            file, track, labels.get(name), config.get("parameters", {}), config.get("fixed", {})
+            file,
+            track,
+            labels.get(name),
+            config.get("parameters", {}),
+            config.get("fixed", {}),
+            config.get("model", {}),
         ),
         headline="\n".join(track_lines(runs, headline)),
         hot_spots=hot_spot_table(field, k=10) if not why else f"No hot spots: {why}.",

@@ -98,8 +98,52 @@ def geometry_text(track: xr.Dataset | None) -> str:
     return " ".join(parts)
 
 
-def speed_text(parameters: Mapping, fixed: Mapping) -> str:
-    """The speed the runs were driven at."""
+def _value_text(name: str, parameters: Mapping, fixed: Mapping, unit: str, fmt="g") -> str:
+    """A run quantity as the study gives it: sampled (its range), fixed, or the default."""
+    from railslosh.quantities.inputs import RUN_QUANTITIES
+
+    spec = parameters.get(name)
+    if spec:
+        lo, hi = spec.get("low"), spec.get("high")
+        if lo is not None and hi is not None:
+            return f"{lo:{fmt}}-{hi:{fmt}}{unit} (sampled)"
+        return f"sampled ({spec.get('distribution', '')}){unit}"
+    value = float(fixed.get(name, RUN_QUANTITIES[name].default))
+    return f"{value:{fmt}}{unit}"
+
+
+def speed_text(
+    parameters: Mapping, fixed: Mapping, track: xr.Dataset | None = None, model=None
+) -> str:
+    """The speed the runs were driven at: the speed profile on a track with limits (the
+    limits x speed factor, the train's maximum, acceleration, braking, the stops), else the
+    constant speed_kmh."""
+    if track is not None and "speed_limit" in track:
+        from railslosh.constants import KMH
+
+        lim = np.asarray(track["speed_limit"].values, dtype=float) / KMH
+        known = lim[np.isfinite(lim)]
+        unknown = 1.0 - known.size / lim.size
+        stops = int(track.sizes.get("stop", 0))
+        honour = bool((model or {}).get("honour_stops", True))
+        stop_text = (
+            "no stops in the file"
+            if not stops
+            else f"{stops} stops {'honoured (v = 0 there)' if honour else 'not honoured'}"
+        )
+        fallback = (
+            f"; {unknown:.0%} of the line without a limit: the train's maximum"
+            if (unknown > 0)
+            else ""
+        )
+        return (
+            f"Speed profile (docs/speed.md): line limits {known.min():.0f}-{known.max():.0f} "
+            f"km/h ({track.attrs.get('speed_limit_source', '')}{fallback}) x speed factor "
+            f"{_value_text('speed_factor', parameters, fixed, '')}, max "
+            f"{_value_text('max_speed_kmh', parameters, fixed, ' km/h')}, acceleration "
+            f"{_value_text('acceleration', parameters, fixed, ' m/s²')}, braking "
+            f"{_value_text('braking', parameters, fixed, ' m/s²')}, {stop_text}."
+        )
     spec = parameters.get("speed_kmh")
     if spec:
         lo, hi = spec.get("low"), spec.get("high")
@@ -116,6 +160,7 @@ def input_text(
     irregularity: str | None,
     parameters: Mapping,
     fixed: Mapping,
+    model: Mapping | None = None,
 ) -> str:
     """The report's paragraph on a track's input."""
     desc = str(track.attrs.get("description", "")).strip() if track is not None else ""
@@ -128,5 +173,5 @@ def input_text(
         if irregularity
         else "Smooth design geometry (no track irregularities)."
     )
-    parts.append(speed_text(parameters, fixed))
+    parts.append(speed_text(parameters, fixed, track, model))
     return " ".join(p for p in parts if p)

@@ -22,6 +22,7 @@ UNITS = {
     "kg m2": "kg m²",
     "m3": "m³",
     "kg/m3": "kg/m³",
+    "m/s2": "m/s²",
 }
 
 #: short names of inputs (for an axis or a legend); the others use the registry's long name
@@ -39,6 +40,10 @@ INPUT_NAMES = {
     "spring_stiffness": "spring stiffness",
     "spring_damping": "spring damping",
     "speed_kmh": "speed",
+    "speed_factor": "speed factor (of the limit)",
+    "max_speed_kmh": "train's maximum speed",
+    "acceleration": "acceleration",
+    "braking": "braking deceleration",
     "damage_exponent": "damage exponent",
     "sloshing_model_factor": "liquid model (< 0.5 paper, ≥ 0.5 modal)",
     "irregularity_scale": "irregularity amplitude",

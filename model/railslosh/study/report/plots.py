@@ -1,4 +1,5 @@
-"""Figures of a sensitivity study: indices, convergence, scatter, damage profiles."""
+"""Figures of a sensitivity study: indices, convergence, scatter, damage profiles, the
+speed profile along the line."""
 
 from __future__ import annotations
 
@@ -203,6 +204,72 @@ def plot_profiles(runs: xr.Dataset, path, rail: str = "right", title: str = "") 
         "lowest max/min segment damage",
         fontsize=10,
     )
+    save_figure(fig, path)
+
+
+#: runs whose speed profiles the speed figure recomputes at most (the first of the design:
+#: a Sobol or Morris design's prefix covers the parameter space)
+SPEED_FIGURE_RUNS = 512
+
+
+def run_speeds(track, runs: xr.Dataset, fixed=None, model=None, max_runs=SPEED_FIGURE_RUNS):
+    """(N, n_stations) speeds in m/s of the first ``max_runs`` runs on ``track``: each run's
+    profile on a track with limits (recomputed from the design's values, as the runner
+    computes it: :func:`railslosh.study.design.runner.run_profiles`), else its constant
+    speed_kmh.  A value not in ``runs`` is the study's ``fixed`` one, else the registry's
+    default."""
+    from railslosh.constants import KMH
+    from railslosh.quantities.inputs import RUN_QUANTITIES
+    from railslosh.study.design.runner import run_profiles
+
+    fixed = dict(fixed or {})
+    n = min(int(runs.sizes["run"]), max_runs)
+
+    def values(name):
+        if name in runs:
+            return runs[name].values[:n].astype(float)
+        return np.full(n, float(fixed.get(name, RUN_QUANTITIES[name].default)))
+
+    if track.speed_limit is None:
+        return np.repeat(values("speed_kmh")[:, None] * KMH, track.n_stations, axis=1)
+    return run_profiles(track, values, dict(model or {}))
+
+
+def plot_speed_profile(
+    track, runs: xr.Dataset, path, *, fixed=None, model=None, title: str = ""
+) -> None:
+    """The speed along the line in km/h: the line's limits (a step line), the median and
+    the 5-95 % band of the runs' speeds (:func:`run_speeds`), the curves shaded and the
+    stops marked."""
+    from railslosh.constants import KMH
+
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(9, 3.5), layout="constrained")
+    km = track.station / 1000.0
+    v = run_speeds(track, runs, fixed, model) / KMH
+    for c in track.curves:
+        ax.axvspan(c.start / 1000, c.end / 1000, color="0.9", lw=0, zorder=0)
+    lo, mid, hi = np.percentile(v, [5, 50, 95], axis=0)
+    ax.fill_between(km, lo, hi, color="tab:blue", alpha=0.3, lw=0, label="5-95 % of the runs")
+    ax.plot(km, mid, color="tab:blue", lw=1.2, label="median of the runs")
+    if track.speed_limit is not None:
+        ax.plot(km, track.speed_limit / KMH, color="k", lw=1, drawstyle="steps-post",
+                label="line speed limit")  # fmt: skip
+        what = f"the speed profiles of {v.shape[0]} runs"
+    else:
+        what = f"constant speeds of {v.shape[0]} runs (the track has no limits)"
+    for s in track.stops:
+        ax.axvline(s / 1000, color="tab:red", lw=0.8, ls=":")
+    ax.plot([], [], color="0.85", lw=6, label="curves")
+    if track.stops:
+        ax.plot([], [], color="tab:red", lw=0.8, ls=":", label="stops")
+    ax.set_xlim(km[0], km[-1])
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("distance along the line [km]")
+    ax.set_ylabel("speed [km/h]")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=5, frameon=False)
+    ax.set_title(title or f"Speed along {track.name}: {what}", fontsize=10)
     save_figure(fig, path)
 
 
