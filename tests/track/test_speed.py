@@ -135,21 +135,27 @@ def test_profile_obeys_the_rates_and_the_ceiling():
     rng = np.random.default_rng(3)
     pos = np.concatenate(([0.0], np.sort(rng.uniform(10, 3900, 12))))
     lim = rng.uniform(10, 35, pos.size)
+    lim[5] = np.nan  # a stretch without a limit: the run's max_speed stands for it
     f = rng.uniform(0.8, 1.05, 7)
     vmax = rng.uniform(20, 33, 7)
     a = rng.uniform(0.1, 0.3, 7)
     b = rng.uniform(0.3, 0.5, 7)
     trk = grid(pos, lim)
-    v = speed_profile(trk, speed_factor=f, max_speed=vmax, acceleration=a, braking=b, stops=[0])
-    cap = np.minimum(f[:, None] * train_ceiling(trk[1], DS)[None], vmax[:, None])
+    stops = [0.0, 1500.0, S[-1]]
+    v = speed_profile(trk, speed_factor=f, max_speed=vmax, acceleration=a, braking=b, stops=stops)
+    ceiling = train_ceiling(trk[1], DS)
+    assert np.isnan(ceiling).any()
+    lim_run = np.where(np.isnan(ceiling)[None], vmax[:, None], ceiling[None])
+    cap = np.minimum(f[:, None] * lim_run, vmax[:, None])
+    cap[:, [0, 3000, N - 1]] = 0.0
     assert np.all(v <= cap * (1 + 1e-14))
     dw = np.diff(v * v, axis=1)
     assert np.all(dw <= 2 * a[:, None] * DS * (1 + 1e-9) + 1e-9)
     assert np.all(-dw <= 2 * b[:, None] * DS * (1 + 1e-9) + 1e-9)
+    assert np.all(v[:, [0, 3000, N - 1]] == 0.0)
     # the same as the station-by-station recursion of a running-time calculator
     for i in range(7):
         w = cap[i] ** 2
-        w[0] = 0.0
         for k in range(1, N):
             w[k] = min(w[k], w[k - 1] + 2 * a[i] * DS)
         for k in range(N - 2, -1, -1):

@@ -142,8 +142,9 @@ def speed_profile(
     The ceiling is ``min(speed_factor x limit, max_speed)`` with the limit of
     :func:`train_ceiling`; the forward pass ``w_k = min(c_k, w_k-1 + 2 a ds)`` and the
     backward pass ``w_k = min(w_k, w_k+1 + 2 b ds)`` on w = v^2 are evaluated in closed form
-    (each station's w from the station its phase began at: ``w_j + 2 a (s_k - s_j)``), in
-    blocks of ``block`` runs to bound the memory."""
+    (each station's w from the station its phase began at: ``w_j + 2 a (s_k - s_j)``, to
+    rounding; a station on its ceiling keeps ``c_k^2`` exactly), in blocks of ``block`` runs
+    to bound the memory."""
     if isinstance(track, tuple):
         station, limit = (np.asarray(a, dtype=float) for a in track)
         track_stops = ()
@@ -171,25 +172,17 @@ def speed_profile(
         raise ParameterError("speed_profile: the per-run arrays have different lengths") from None
     runs = f.size
     ceiling = train_ceiling(limit, ds, train_length)
-    unknown = np.isnan(ceiling)
     stop_k = _stop_stations(track_stops if stops is None else stops, ds, n) if honour_stops else []
     if start_speed is None:
         v0 = np.zeros(runs) if 0 in stop_k else None
     else:
         v0 = np.broadcast_to(_per_run(start_speed, "start_speed", low=0.0, low_open=False), (runs,))
+    segments = _segments(ceiling, stop_k)
     out = np.empty((runs, n))
     for lo in range(0, runs, block):
         sl = slice(lo, min(runs, lo + block))
-        lim = np.where(unknown, fb[sl, None], ceiling)
-        c = np.minimum(f[sl, None] * lim, vmax[sl, None])
-        w = c * c
-        if stop_k:
-            w[:, stop_k] = 0.0
-        if v0 is not None:
-            w[:, 0] = np.minimum(w[:, 0], v0[sl] * v0[sl])
-        w = _pass(w, 2.0 * a[sl] * ds)
-        w = _pass(w[:, ::-1], 2.0 * b[sl] * ds)[:, ::-1]
-        out[sl] = np.sqrt(w)
+        _block(out[sl], segments, f[sl], vmax[sl], fb[sl], 2 * a[sl] * ds, 2 * b[sl] * ds,
+               None if v0 is None else v0[sl])  # fmt: skip
     return out
 
 
@@ -203,19 +196,56 @@ def _stop_stations(stops, ds: float, n: int) -> list[int]:
     return ks
 
 
-def _pass(w: np.ndarray, step: np.ndarray) -> np.ndarray:
-    """``out_k = min(w_k, out_k-1 + step)`` along axis 1 (per-row ``step`` = 2 a ds), in
-    closed form: ``out_k = w_j + step (k - j)`` with j the station where the running
-    minimum of ``w_j - step j`` was last attained (at a ceiling, j = k: w_k itself)."""
-    n = w.shape[1]
-    k = np.arange(n, dtype=float)
-    key = w - step[:, None] * k
-    best = np.minimum.accumulate(key, axis=1)
-    # the station of the running minimum: the last station whose key is that minimum
-    at = np.where(key <= best, np.arange(n), 0)
-    j = np.maximum.accumulate(at, axis=1)
-    wj = np.take_along_axis(w, j, axis=1)
-    return np.minimum(w, wj + step[:, None] * (k - j))
+def _segments(ceiling: np.ndarray, stop_k: list[int]) -> list[tuple[int, int, float]]:
+    """(first, last station, limit) of each run of one limit of the train's ceiling (NaN:
+    unknown), a stop a segment of its own with limit 0."""
+    lim = ceiling.copy()
+    key = np.where(np.isnan(lim), -1.0, lim)  # NaN runs compare equal
+    cut = np.zeros(lim.size, dtype=bool)
+    cut[0] = True
+    cut[1:] = key[1:] != key[:-1]
+    for k in stop_k:
+        lim[k] = 0.0
+        cut[k] = True
+        if k + 1 < lim.size:
+            cut[k + 1] = True
+    starts = np.flatnonzero(cut)
+    ends = np.append(starts[1:] - 1, lim.size - 1)
+    return [(int(p), int(q), float(lim[p])) for p, q in zip(starts, ends, strict=True)]
+
+
+def _block(out, segments, f, vmax, fb, step_a, step_b, v0) -> None:
+    """The profiles of one block of runs into ``out`` (runs, n), segment by segment of one
+    ceiling C (a limit's run, or a stop: C = 0).  In a segment from station p to q the
+    forward pass is w_k = min(C, A + step_a (k - p)), A = w_p-1 + step_a from the segment
+    before (the start: v0^2, or no bound), and the backward pass u_k = min(w_k, B + step_b
+    (q - k)), B = u_q+1 + step_b from the segment after (w is non-decreasing inside a
+    segment, so these are the recursions' values: tested against them).  A station on its
+    ceiling keeps C exactly; a phase is its closed form."""
+    inf = np.full(f.size, np.inf)
+    ceil2, entry = [], []
+    a_in = inf if v0 is None else v0 * v0  # A of the first segment
+    for p, q, lim in segments:
+        c = np.minimum(f * (fb if math.isnan(lim) else lim), vmax)
+        c2 = c * c
+        ceil2.append(c2)
+        entry.append(a_in)
+        end = np.minimum(c2, a_in + step_a * (q - p))
+        a_in = end + step_a
+    b_in = inf
+    exits = [inf] * len(segments)
+    for r in range(len(segments) - 1, -1, -1):
+        p, q, _ = segments[r]
+        exits[r] = b_in
+        w_p = np.minimum(ceil2[r], entry[r])
+        b_in = np.minimum(w_p, b_in + step_b * (q - p)) + step_b
+    for r, (p, q, _) in enumerate(segments):
+        k = np.arange(q - p + 1, dtype=float)
+        w = entry[r][:, None] + step_a[:, None] * k[None, :]
+        np.minimum(w, ceil2[r][:, None], out=w)
+        u = exits[r][:, None] + step_b[:, None] * k[None, ::-1]
+        np.minimum(w, u, out=w)
+        np.sqrt(w, out=out[:, p : q + 1])
 
 
 # ---------------------------------------------------------------------- the readers' side

@@ -143,7 +143,8 @@ def _run(
     """One group of runs: their inputs, the range check, the simulation, then what failed
     or lost a wheel's contact, and the flags ``stable`` (computed), ``valid``, ``failure``."""
     params, run_q, table1 = _inputs(sub, fixed)
-    if track.speed_limit is not None and ("speed_kmh" in sub.data_vars or "speed_kmh" in fixed):
+    limits = getattr(track, "speed_limit", None)  # (a tuple of arrays has none)
+    if limits is not None and ("speed_kmh" in sub.data_vars or "speed_kmh" in fixed):
         raise StudyError(  # (the configuration's check_speed_rule refuses it before any job)
             f"track {track.name!r} has speed limits ({track.speed_limit_source}): its runs follow "
             "a speed profile and take speed_factor, not speed_kmh (docs/speed.md); sample "
@@ -211,7 +212,7 @@ def _simulate(track, params, run_q, ok, table1, model, backend, profile) -> xr.D
     def run_values(name):
         return np.where(ok, run_q[name], RUN_QUANTITIES[name].default)
 
-    if track.speed_limit is None:
+    if getattr(track, "speed_limit", None) is None:
         speed = {"speed_kmh": run_values("speed_kmh")}
     else:
         speed = {"speed_profile": run_profiles(track, run_values, model)}
