@@ -257,7 +257,7 @@ def plot_speed_profile(
                 label="line speed limit")  # fmt: skip
         what = f"the speed profiles of {v.shape[0]} runs"
     else:
-        what = f"constant speeds of {v.shape[0]} runs (the track has no limits)"
+        what = f"the constant speeds of {v.shape[0]} runs (no speed limits: speed_kmh)"
     for s in track.stops:
         ax.axvline(s / 1000, color="tab:red", lw=0.8, ls=":")
     ax.plot([], [], color="0.85", lw=6, label="curves")
