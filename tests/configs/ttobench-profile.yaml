@@ -1,12 +1,11 @@
 # A study on the TTOBench line St. Gallen - Wil (29.6 km, 13 speed limits 80-125 km/h, stops
 # at both ends) in ../shared: each run follows its speed profile (docs/speed.md), the speed
-# factor sampled in [0.8, 1.05]; the design rule's cant at the limits' 100 km/h (the file has
-# no cant).  From the repository root (needs the ../shared checkout):
+# factor sampled in [0.8, 1.05]; the design rule's cant, each curve at its own limit (the
+# file has no cant).  From the repository root (needs the ../shared checkout):
 #   snakemake --cores 2 --configfile tests/configs/ttobench-profile.yaml
 study: ttobench-profile
 tracks:
-  - {file: ../shared/tracks/ttobench-stgallen-wil/CH_StGallen_Wil.json, cant: design_rule,
-     design_speed_kmh: 100}
+  - {file: ../shared/tracks/ttobench-stgallen-wil/CH_StGallen_Wil.json, cant: design_rule}
 track_options: {ds: 1.0}
 parameters:
   fill_level:      {distribution: uniform, low: 0.3,  high: 0.9}

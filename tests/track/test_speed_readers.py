@@ -129,3 +129,38 @@ def test_ttobench_bad_limit_units(tmp_path):
     t = load_track(p, ds=1.0)
     assert t.speed_limit[0] == pytest.approx(10) and t.speed_limit[-1] == pytest.approx(20)
     assert t.stops == (0.0, 100.0)
+
+
+def test_design_rule_cant_at_each_curves_limit():
+    """cant: design_rule without design_speed_kmh on a track with limits: each curve gets
+    the design rule's cant at its own (highest) limit; by hand for R = 300 m at 80 km/h:
+    u = 1.5 v^2 / (g R) - 0.100 m = 1.5 (80/3.6)^2 / (9.80665 x 300) - 0.1 = 0.15179 m,
+    capped at 0.160 m: 0.1518 m; R = 600 m at 60 km/h: 1.5 (60/3.6)^2 / (9.80665 x 600) - 0.1
+    = -0.0292: no cant."""
+    import tempfile
+
+    text = (
+        "elements:\n"
+        "  - {kind: straight, length: 200, speed_limit_kmh: 80}\n"
+        "  - {kind: transition, length: 100, radius_start: inf, radius_end: 300}\n"
+        "  - {kind: arc, length: 300, radius: 300}\n"
+        "  - {kind: transition, length: 100, radius_start: 300, radius_end: inf}\n"
+        "  - {kind: straight, length: 600, speed_limit_kmh: 60}\n"
+        "  - {kind: transition, length: 100, radius_start: inf, radius_end: -600}\n"
+        "  - {kind: arc, length: 300, radius: -600}\n"
+        "  - {kind: transition, length: 100, radius_start: -600, radius_end: inf}\n"
+        "  - {kind: straight, length: 200}\n"
+    )
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / "two.yaml"
+        p.write_text(text)
+        t = load_track(p, ds=1.0, cant="design_rule")
+        fixed = load_track(p, ds=1.0, cant="design_rule", design_speed_kmh=80)
+    hand = 1.5 * (80 / 3.6) ** 2 / (9.80665 * 300) - 0.1
+    assert hand == pytest.approx(0.15179, abs=1e-5)
+    assert t.cant[450] == pytest.approx(hand, rel=1e-12)  # in the arc (ds = 1 m)
+    assert np.all(t.cant[1300:1700] == 0.0)  # the 600 m curve at 60 km/h: none
+    assert fixed.cant[1450] < 0  # at 80 km/h it would have some
+    assert t.cant_source == "design_rule at each curve's speed limit (60-80 km/h)"
+    with pytest.raises(TrackError, match="needs design_speed_kmh"):
+        load_track(ROOT / "tests/data/tracks/elements.yaml", cant="design_rule")

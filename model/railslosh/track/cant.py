@@ -4,7 +4,8 @@ Per-track option ``cant`` (docs/tracks.md, "Cant where the data has none"):
 
 * ``from_file`` (default): the file's cant (zero where it has none: OSM, TTOBench);
 * ``design_rule``: each curve gets the cant a designer would set for the line's design speed
-  v_d (``design_speed_kmh``): the equilibrium cant less an allowed cant deficiency, capped,
+  v_d (``design_speed_kmh``; without it on a track with speed limits, each curve's highest
+  limit): the equilibrium cant less an allowed cant deficiency, capped,
 
       u = clip(E v_d^2 / (g R) - I_d, 0, u_max),    E = 1.5 m,  I_d = 0.100 m,  u_max = 0.160 m,
 
@@ -77,13 +78,19 @@ def _limit_gradient(u: np.ndarray, ds: float, gradient: float) -> np.ndarray:
 
 
 def design_rule_cant(track, design_speed_kmh: float, *, gradient: float = RAMP_GRADIENT):
-    """Cant (K,) of ``track`` by the design rule at ``design_speed_kmh`` (module docstring)."""
-    v = float(design_speed_kmh) * KMH
+    """Cant (K,) of ``track`` by the design rule at ``design_speed_kmh`` (module docstring);
+    None: each curve at the highest speed limit of the track over it (``track.speed_limit``,
+    :func:`curve_design_speeds`)."""
     k = np.asarray(track.curvature, dtype=float)
     st = np.asarray(track.station, dtype=float)
     up = np.zeros_like(k)  # cant of the left-hand curves (raising the right rail)
     down = np.zeros_like(k)
-    for c in track.curves:
+    speeds = (
+        curve_design_speeds(track)
+        if design_speed_kmh is None
+        else [float(design_speed_kmh) * KMH] * len(track.curves)
+    )
+    for c, v in zip(track.curves, speeds, strict=True):
         sel = (st >= c.start) & (st <= c.end)
         u = curve_cant(c.min_radius, v) * np.abs(k[sel]) * c.min_radius
         if c.direction > 0:
@@ -93,6 +100,25 @@ def design_rule_cant(track, design_speed_kmh: float, *, gradient: float = RAMP_G
     up = _limit_gradient(up, track.ds, gradient)
     down = _limit_gradient(down, track.ds, gradient)
     return up - down
+
+
+def curve_design_speeds(track, where: str = "") -> list[float]:
+    """The design speed (m/s) of each curve of a track with speed limits: the highest limit
+    over the curve's stations (the line speed the designer canted it for).  A curve without
+    any limit: TrackError asking for design_speed_kmh."""
+    if track.speed_limit is None:
+        raise TrackError(f"{where}cant: design_rule needs design_speed_kmh (the line's speed)")
+    out = []
+    for c in track.curves:
+        sel = (track.station >= c.start) & (track.station <= c.end)
+        lim = track.speed_limit[sel]
+        if not np.isfinite(lim).any():
+            raise TrackError(
+                f"{where}cant: design_rule: the curve at {c.start:g}-{c.end:g} m has no speed "
+                "limit; give design_speed_kmh (the line's speed)"
+            )
+        out.append(float(np.nanmax(lim)))
+    return out
 
 
 def apply_cant_option(track, cant: str = "from_file", design_speed_kmh=None, *, where=""):
@@ -109,6 +135,12 @@ def apply_cant_option(track, cant: str = "from_file", design_speed_kmh=None, *, 
         if design_speed_kmh is not None:
             raise TrackError(f"{where}design_speed_kmh is only used with cant: design_rule")
         return replace(track, cant=np.zeros_like(track.curvature), cant_source="none")
+    if design_speed_kmh is None and track.speed_limit is not None:
+        speeds = np.array(curve_design_speeds(track, where)) / KMH
+        u = design_rule_cant(track, None)
+        span = f"{speeds.min():.0f}-{speeds.max():.0f} km/h" if speeds.size else "no curves"
+        src = f"design_rule at each curve's speed limit ({span})"
+        return replace(track, cant=u, cant_source=src)
     v = check_design_speed(design_speed_kmh, where)
     u = design_rule_cant(track, v)
     src = f"design_rule at {v:g} km/h"

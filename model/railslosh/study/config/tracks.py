@@ -177,8 +177,8 @@ def _check_options(cfg: Mapping, entry: dict, where: str, fail) -> None:
     cant, speed = opts.get("cant", "from_file"), opts.get("design_speed_kmh")
     if cant not in CANT_OPTIONS:
         fail(f"{where}.cant: {cant!r} is not one of: {', '.join(CANT_OPTIONS)}")
-    if cant == "design_rule":
-        try:
+    if cant == "design_rule" and not (speed is None and has_speed_limits(entry)):
+        try:  # (without a design speed, a track with limits: each curve at its limit)
             check_design_speed(speed)
         except TrackError as exc:
             fail(f"{where} ({path}): {exc}")

@@ -90,10 +90,13 @@ def geometry_text(track: xr.Dataset | None) -> str:
             + (" (`cant: design_rule` gives each curve a designer's cant.)" if not source else "")
         )
     else:
-        how = {
-            "from_file": "from the file",
-            "design_rule": "set by the design rule (docs/tracks.md)",
-        }.get(source, "from the file")
+        # cant_source: "from_file", "design_rule at 70 km/h", "design_rule at each curve's ..."
+        rule = source.removeprefix("design_rule").strip()
+        how = (
+            f"set by the design rule{' ' + rule if rule else ''} (docs/tracks.md)"
+            if source.startswith("design_rule")
+            else "from the file"
+        )
         parts.append(f"Cant {how}, up to {1000 * float(cant.max()):.0f} mm.")
     return " ".join(parts)
 
