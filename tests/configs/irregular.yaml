@@ -21,3 +21,5 @@ outputs:
   - {quantity: hot_spot_ratio, transform: log}
 chunk_size: 96
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}

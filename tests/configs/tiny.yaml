@@ -19,3 +19,5 @@ outputs:
 chunk_size: 40
 figures: {svg: true}   # (the default is PNG only: the SVG path is tested here)
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}

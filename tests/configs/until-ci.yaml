@@ -21,3 +21,5 @@ outputs:
   - {quantity: sloshing_effect_damped}
 chunk_size: 160
 paper: {enabled: false}
+# the constant-speed path (speed_kmh) on the bundled tracks, which carry speed limits
+track_options: {speed_limits: none}
