@@ -267,7 +267,7 @@ def _check_options(cfg: Mapping, entry: dict, where: str, fail) -> None:
             fail(f"{where} ({path}): {exc}")
     elif speed is not None:
         fail(f"{where}.design_speed_kmh: only used with cant: design_rule (cant is {cant!r})")
-    from railslosh.track.speed import check_speed_limits_option
+    from railslosh.track.speed_option import check_speed_limits_option
 
     try:
         check_speed_limits_option(opts.get("speed_limits"), f"{where}.speed_limits")
