@@ -122,13 +122,17 @@ def segments_geojson(
     path=None,
     digits: int = 8,
     origin=None,
+    columns: dict | None = None,
 ) -> dict:
     """GeoJSON FeatureCollection (RFC 7946, WGS84 lon/lat): one LineString per segment and
     rail with its statistics, each rail offset by ``rail_offset`` to its side.
 
     A plan in local metres needs ``origin`` (see the module doc); without it the plan has no
     place on the Earth and this raises :class:`StudyError`.  ``path``: also write it there
-    (atomically).  Coordinates are rounded to ``digits`` decimals (8: about 1 mm)."""
+    (atomically).  Coordinates are rounded to ``digits`` decimals (8: about 1 mm).
+    ``columns``: more properties, name -> one JSON-ready value per segment (the same on
+    both rails), put first (the network's line, track, km, curve radius:
+    :func:`railslosh.study.analysis.network.network_geojson`)."""
     _, _, _, crs = as_plan(xy, crs)
     if not is_lonlat(crs):
         if origin is None:
@@ -145,6 +149,9 @@ def segments_geojson(
         if rail not in lines:
             raise StudyError(f"rail '{rail}' is not one of: {', '.join(SIDE)}")
         cols = property_columns(stats, field, rail)
+        if columns:
+            cols = {**dict(columns), **cols}
+            cols = {k: cols[k] for k in [*columns, *[c for c in cols if c not in columns]]}
         for k in range(stats.sizes["segment"]):
             a = float(stats["segment_start"].values[k])
             b = float(stats["segment_end"].values[k])

@@ -27,18 +27,28 @@ ANALYSIS_DEFAULTS = {
 
 
 def analyse(
-    runs: xr.Dataset, samples: xr.Dataset, outputs: Sequence[Mapping], analysis: Mapping
+    runs: xr.Dataset,
+    samples: xr.Dataset,
+    outputs: Sequence[Mapping],
+    analysis: Mapping,
+    *,
+    value_of=output_values,
+    name_of=output_name,
 ) -> xr.Dataset:
-    """Indices of every output (and, for Sobol, their convergence on prefixes of the design)."""
+    """Indices of every output (and, for Sobol, their convergence on prefixes of the design).
+
+    ``value_of(runs, spec)`` and ``name_of(spec)`` read an output's values and name it (by
+    default the per-track registry's, :mod:`railslosh.study.design.outputs`; the network's
+    outputs: :mod:`railslosh.study.analysis.network`)."""
     analysis = {**ANALYSIS_DEFAULTS, **analysis}
     prob = problem_of(samples)
     method = samples.attrs["sampling_method"]
     n_base = int(samples.attrs["base_samples"])
     second = bool(samples.attrs["second_order"])
-    names = [output_name(s) for s in outputs]
+    names = [name_of(s) for s in outputs]
     ys, refused, constant = {}, {}, {}
     for name, spec in zip(names, outputs, strict=True):
-        y = output_values(runs, spec)
+        y = value_of(runs, spec)
         try:
             check_complete(runs, y, f"output '{name}'", prob)
         except StudyError as exc:  # analyse the others; say why this one is not
