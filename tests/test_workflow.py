@@ -62,10 +62,16 @@ def test_every_declared_output_exists(tiny_study):
             assert (tiny_study / "reports" / "tiny" / f"{t}-{f}.svg").exists()
         assert (tiny_study / RES / "logs" / "gather" / f"{t}.log").exists()
     report = (tiny_study / "reports" / "tiny.md").read_text()
+    # two tracks are a network (docs/network.md): the summary first, a page per line
+    assert report.index("## The network") < report.index("## The lines")
     for t in TINY_TRACKS:
-        assert f"Track `{t}`" in report
-        assert f"tiny/{t}-indices.png" in report
-    assert "log_hot_spot_ratio_right" in report
+        page = (tiny_study / "reports" / "tiny" / "lines" / f"{t}.md").read_text()
+        assert f"](tiny/lines/{t}.md)" in report
+        assert f"Track `{t}`" in page
+        assert f"](../{t}-indices.png)" in page
+        assert "log_hot_spot_ratio_right" in page
+    for f in ("runs.nc", "indices.nc", "hotspots.csv", "segments.geojson", "map.png"):
+        assert (tiny_study / RES / "network" / f).stat().st_size > 0
     assert "num_resamples: 50" in report and "tracks/main-line.yaml" in report
     assert not list(tiny_study.rglob(".*.tmp")), "temporary files left behind"
 
@@ -142,6 +148,7 @@ def test_a_missing_chunk_is_rebuilt_with_what_depends_on_it(tiny_study, tmp_path
         "indices": 1,
         "field": 1,
         "figures": 1,
+        "network": 1,
         "report": 1,
         "conclusions": 1,
         "all": 1,
@@ -166,6 +173,7 @@ def test_changing_num_resamples_reruns_only_the_analysis(tiny_study, tmp_path):
         "indices": 2,
         "field": 2,
         "figures": 2,
+        "network": 1,
         "report": 1,
         "conclusions": 1,
         "all": 1,
@@ -441,7 +449,7 @@ def test_along_the_rail_field_maps_and_geojson(tiny_study, tmp_path):
     assert lines[0].startswith("# x, y: m (local plan") and len(lines) == 2 + 2 * n_seg
     for fig in ("map-damage", "map-dominant", "along-track", "validity"):
         assert (tiny_study / "reports" / "tiny" / f"paper-path-{fig}.png").stat().st_size > 5000
-    report = (tiny_study / "reports" / "tiny.md").read_text()
+    report = (tiny_study / "reports" / "tiny" / "lines" / "paper-path.md").read_text()
     assert "### Hot spots by curve" in report and "P(hot spot)" in report
     assert "### Validity" in report
     out = tmp_path / "map.geojson"
@@ -528,8 +536,11 @@ def test_svg_copies_only_with_figures_svg(tmp_path):
 
 
 def _answer_section(report: str) -> str:
-    start = report.index("## The answer")
-    return report[start : report.index("\n## ", start + 5)]
+    """The section with the table of the tracks' sizes: "The answer" of a one-track study,
+    "The lines" of a network's summary page (docs/network.md)."""
+    start = report.index("## The answer" if "## The answer" in report else "## The lines")
+    end = report.find("\n## ", start + 5)
+    return report[start : end if end >= 0 else len(report)]
 
 
 def test_report_leads_with_the_sizes_computed_here_from_runs_nc(tiny_study):
@@ -540,7 +551,7 @@ def test_report_leads_with_the_sizes_computed_here_from_runs_nc(tiny_study):
     import re
 
     answer = _answer_section((tiny_study / "reports" / "tiny.md").read_text())
-    assert answer.index("## The answer") < answer.index("| track |")
+    assert answer.index("## The ") < answer.index("| track |")
     number = r"([+-]?[0-9.]+(?:e[+-]?[0-9]+)?)"
     for track in ("paper-path", "main-line"):
         with xr.open_dataset(tiny_study / RES / track / "runs.nc") as runs:

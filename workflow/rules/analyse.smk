@@ -110,6 +110,9 @@ rule figures:
 
 rule report:
     input:
+        # a study with several tracks is a network: its summary page first (docs/network.md)
+        # (named net_runs, net_indices, ...: none for a one-track study)
+        unpack(lambda wildcards: NETWORK_FILES),
         runs=expand(f"{RESULTS}/{{track}}/runs.nc", track=TRACKS),
         indices=expand(f"{RESULTS}/{{track}}/indices.nc", track=TRACKS),
         field=expand(f"{RESULTS}/{{track}}/field.nc", track=TRACKS),
@@ -123,6 +126,7 @@ rule report:
     output:
         report=f"{REPORTS}/{NAME}.md",
         scenarios=SCENARIO_FIGURES,
+        lines=LINE_PAGES,
     log:
         f"{LOGS}/report.log",
     conda:
@@ -164,3 +168,36 @@ rule conclusions:
         runtime=2,
     script:
         "../scripts/conclusions.py"
+
+
+# a study with several tracks is a network (docs/network.md): its answers per run, their
+# indices, the ranking of its hot spots by curve, one GeoJSON of all lines and the map
+rule network:
+    input:
+        runs=expand(f"{RESULTS}/{{track}}/runs.nc", track=TRACKS),
+        field=expand(f"{RESULTS}/{{track}}/field.nc", track=TRACKS),
+        samples=f"{RESULTS}/samples.nc",
+    output:
+        runs=f"{RESULTS}/network/runs.nc",
+        indices=f"{RESULTS}/network/indices.nc",
+        indices_csv=f"{RESULTS}/network/indices.csv",
+        hotspots=f"{RESULTS}/network/hotspots.csv",
+        hotspots_md=f"{RESULTS}/network/hotspots.md",
+        lines=f"{RESULTS}/network/lines.csv",
+        geojson=f"{RESULTS}/network/segments.geojson",
+        map=f"{RESULTS}/network/map.png",
+    log:
+        f"{LOGS}/network.log",
+    conda:
+        "../envs/railslosh.yaml"
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    params:
+        tracks=list(TRACKS),
+        lines={t: t for t in TRACKS},
+        origins=TRACK_ORIGIN,
+        analysis=STUDY["analysis"],
+        field=STUDY["field"],
+    script:
+        "../scripts/network.py"

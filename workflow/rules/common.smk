@@ -75,6 +75,42 @@ N_CHUNKS = len(CHUNKS)
 FIGURES = ["indices", "convergence", "scatter", "profiles", "validity"]
 # the maps and along-track figures of the field rule (docs/field.md)
 FIELD_FIGURES = ["map-damage", "map-dominant", "along-track"]
+# a study with several tracks is a network (docs/network.md): rule network's files, which
+# the report's summary page reads, and the report's page of each line
+NETWORK = len(TRACKS) > 1
+NETWORK_FILES = (
+    {
+        f"net_{k}": f"{RESULTS}/network/{v}"
+        for k, v in {
+            "runs": "runs.nc",
+            "indices": "indices.nc",
+            "hotspots": "hotspots.csv",
+            "lines": "lines.csv",
+            "map": "map.png",
+        }.items()
+    }
+    if NETWORK
+    else {}
+)
+LINE_PAGES = [f"{REPORTS}/{NAME}/lines/{t}.md" for t in TRACKS] if NETWORK else []
+NETWORK_TARGETS = (
+    [
+        f"{RESULTS}/network/{f}"
+        for f in (
+            "runs.nc",
+            "indices.nc",
+            "indices.csv",
+            "hotspots.csv",
+            "hotspots.md",
+            "lines.csv",
+            "segments.geojson",
+            "map.png",
+        )
+    ]
+    + LINE_PAGES
+    if NETWORK
+    else []
+)
 
 
 wildcard_constraints:
@@ -162,6 +198,7 @@ def study_targets():
             ext=FIGURE_FORMATS,
         ),
         *SCENARIO_FIGURES,
+        *NETWORK_TARGETS,
         f"{REPORTS}/{NAME}.md",
         f"{REPORTS}/{NAME}/conclusions.html",
     ]

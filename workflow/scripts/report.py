@@ -49,6 +49,8 @@ def main(snakemake):
         if inp.levels:
             decisions = [json.loads(Path(f).read_text()) for f in inp.levels]
             stopping = stopping_lines(decisions, p.max_n)
+        # a network study's files (rule network), named net_runs, net_indices, ...
+        network = {k[4:]: v for k, v in inp.items() if k.startswith("net_")}
         write_report(
             snakemake.output.report,
             config=config,
@@ -62,6 +64,7 @@ def main(snakemake):
             scenario_labels=labels,
             scenario_figure=snakemake.output.scenarios[0] if pairs else None,
             sections=stopping,
+            network=network or None,
         )
         log.info("wrote %s", snakemake.output.report)
 

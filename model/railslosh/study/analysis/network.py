@@ -28,6 +28,7 @@ import xarray as xr
 
 from railslosh.errors import StudyError
 from railslosh.quantities.network import NETWORK_OUTPUTS, analysed_names, attrs_of
+from railslosh.quantities.outputs import REFERENCES
 from railslosh.study.analysis.curves import track_elements
 from railslosh.study.analysis.hotspots import static_damage
 
@@ -54,6 +55,7 @@ class NetworkSums:
     ties: dict = field(default_factory=dict)
     track_max: dict = field(default_factory=dict)  # track -> (run,) its max relative damage
     unloading_limit: float = 0.6
+    unsafe_share: dict = field(default_factory=dict)  # track -> share of runs unsafe there
 
     def worst_weights(self) -> dict:
         """Per track, (run, rail, segment, weight): each run's network-worst segment(s), the
@@ -124,7 +126,7 @@ def accumulate(
         acc.valid &= ok & (runs["valid"].values.astype(bool) if "valid" in runs else True)
         acc.damage += D.sum(axis=(1, 2))
         acc.static += (static * D.shape[2]).sum(axis=1)
-        for ref in runs.attrs.get("references", ["frozen", "damped"]):
+        for ref in REFERENCES:  # (runs.nc's attribute "references" is its provenance)
             key = f"sloshing_effect_{ref}"
             if key in runs:
                 tot = runs["damage_total"].transpose("run", "rail").values.astype(float)
@@ -142,9 +144,12 @@ def accumulate(
         acc.peak = np.maximum(acc.peak, tmax)
         r, rail, seg = np.nonzero(rel == tmax[:, None, None])
         acc.ties[name] = (r, rail, seg)
-        for flag, var in (("unsafe", "unsafe"), ("lift_off", "lift_off")):
-            if var in runs:
-                getattr(acc, flag)[:] |= runs[var].values.astype(float).max(axis=-1) > 0.5
+        for flag in ("unsafe", "lift_off"):
+            if flag in runs:
+                hit = runs[flag].transpose("run", ...).values.astype(float).max(axis=-1) > 0.5
+                getattr(acc, flag)[:] |= hit
+                if flag == "unsafe":
+                    acc.unsafe_share[name] = float(hit.mean())
     if not acc.tracks:
         raise StudyError("network: no tracks")
     return acc
@@ -366,9 +371,10 @@ def ranking_table(df: pd.DataFrame, k: int = 10) -> list[list[str]]:
     return [head, *body]
 
 
-def per_track_summary(acc: NetworkSums, ranking: pd.DataFrame, runs_by_track=None) -> dict:
+def per_track_summary(acc: NetworkSums, ranking: pd.DataFrame) -> dict:
     """Per track: analysed length (km), curves, max q95 of the relative damage, P(worst on
-    network) (the sum of its rows) and the unsafe share, for the lines table."""
+    network) (the sum of its rows) and the share of runs over the unloading limit there,
+    for the lines table (``network/lines.csv``)."""
     out = {}
     for t in acc.tracks:
         rows = ranking[ranking["track"] == t] if not ranking.empty else ranking
@@ -379,6 +385,7 @@ def per_track_summary(acc: NetworkSums, ranking: pd.DataFrame, runs_by_track=Non
             "curves": n_curves,
             "max_p95": float(rows["relative_damage_p95"].max()) if not rows.empty else np.nan,
             "p_worst": float(rows["p_worst"].sum()) if not rows.empty else 0.0,
+            "unsafe_share": acc.unsafe_share.get(t, np.nan),
         }
     return out
 
@@ -447,3 +454,45 @@ def network_geojson(
     if path is not None:
         write_geojson(fc, path)
     return fc
+
+
+# ------------------------------------------------------------------------- the whole step
+
+
+def lines_csv(summary: Mapping[str, dict], lines: Mapping[str, str], path) -> None:
+    """``network/lines.csv``: one row per track (the report's table of the lines)."""
+    from railslosh.io.atomic import atomic_path
+
+    df = pd.DataFrame(
+        [{"track": t, "line": lines.get(t, t), **s} for t, s in summary.items()],
+        columns=["track", "line", "length_km", "curves", "max_p95", "p_worst", "unsafe_share"],
+    )
+    with atomic_path(path) as tmp:
+        df.to_csv(tmp, index=False, float_format="%.6g")
+
+
+def analyse_network(
+    track_runs: Iterable[tuple[str, xr.Dataset]],
+    fields: Mapping[str, xr.Dataset],
+    samples: xr.Dataset,
+    *,
+    analysis: Mapping,
+    threshold: float = 2.0,
+    lines: Mapping[str, str] | None = None,
+) -> dict:
+    """The network's answers: ``runs`` (Dataset), ``indices`` (Dataset or None with the
+    reason in ``refused``), ``ranking`` (DataFrame) and ``summary`` (per track)."""
+    acc = accumulate(track_runs, threshold=threshold)
+    runs = network_runs(acc)
+    try:
+        indices, refused = network_indices(runs, samples, analysis), ""
+    except StudyError as exc:  # e.g. every output refused
+        indices, refused = None, str(exc)
+    ranking = hot_spot_ranking(acc, fields, lines)
+    return {
+        "runs": runs,
+        "indices": indices,
+        "refused": refused,
+        "ranking": ranking,
+        "summary": per_track_summary(acc, ranking),
+    }

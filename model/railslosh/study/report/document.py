@@ -298,18 +298,27 @@ def write_report(
     scenario_labels=None,
     scenario_figure=None,
     sections=(),
+    network: dict | None = None,
+    figure_tracks=None,
 ) -> None:
     """The study report (templates/report.md, track.md, appendix*.md): the answer first (the
     sizes per track, :mod:`railslosh.study.report.headline`), then each track's input, hot
     spots and validity, the smooth-beside-irregular comparison, the sensitivity indices as
     an appendix and the configuration.  ``sections``: Markdown lines put before the
     appendix (e.g. where the doubling of sampling.until_ci stopped,
-    :func:`railslosh.study.analysis.stopping.stopping_lines`)."""
+    :func:`railslosh.study.analysis.stopping.stopping_lines`).
+
+    ``network`` (a study of more than one track: the paths ``runs``, ``indices``,
+    ``hotspots``, ``lines`` and ``map`` of rule network): the report opens with the network's
+    summary page and gives each track its own page, ``<study>/lines/<track>.md``
+    (:mod:`railslosh.study.report.network`).  ``figure_tracks``: the tracks whose sections
+    show figures (default all); the others get their tables only."""
     from railslosh.study.report.headline import (
         peak_relative_damage,
         summary_table,
         track_headline,
     )
+    from railslosh.study.report.network import strip_figures
 
     path = Path(path)
     rel = os.path.relpath(figure_dir, path.parent)
@@ -329,14 +338,29 @@ def write_report(
         first = first or runs
         names = [str(p) for p in ind["parameter"].values]
         heads[name] = track_headline(runs, field, names, peak=peak)
-        blocks.append(
-            track_section(
-                name, tracks[name], runs, field, track, heads[name],
-                labels=labels, config=config, rel=rel,
-            )
+        page_rel = rel
+        if network is not None and len(tracks) > 1:
+            page_rel = os.path.relpath(figure_dir, _lines_dir(path))
+        block = track_section(
+            name, tracks[name], runs, field, track, heads[name],
+            labels=labels, config=config, rel=page_rel,
         )  # fmt: skip
+        if figure_tracks is not None and name not in figure_tracks:
+            block = strip_figures(block, name)
+        blocks.append(block)
         n_base = int(config["sampling"]["n"])
-        appendix.append(appendix_section(name, ind, field, n_base=n_base, rel=rel))
+        app = appendix_section(name, ind, field, n_base=n_base, rel=page_rel)
+        if figure_tracks is not None and name not in figure_tracks:
+            app = strip_figures(app, name)
+        appendix.append(app)
+    if network is not None and len(tracks) > 1:
+        _write_network_report(
+            path, config=config, tracks=tracks, network=network, blocks=blocks,
+            appendix=appendix, method=method, scenarios=scenarios, indices_paths=indices_paths,
+            labels=labels, scenario_figure=scenario_figure, sections=sections,
+            heads=heads, figure_tracks=figure_tracks,
+        )  # fmt: skip
+        return
     n = len(tracks)
     md = [
         template(
@@ -360,6 +384,29 @@ def write_report(
     ]
     md += scenarios_section(list(scenarios), indices_paths, labels, scenario_figure, path)
     md += list(sections)
+    md += _method_appendix(method, config)
+    md += [*[a + "\n" for a in appendix], *_configuration(config)]
+    atomic_write_text(path, "\n".join(md))
+
+
+def _lines_dir(path) -> Path:
+    from railslosh.study.report.network import lines_dir
+
+    return lines_dir(path)
+
+
+def _configuration(config) -> list[str]:
+    return [
+        "## Configuration",
+        "",
+        "```yaml",
+        yaml.safe_dump(config, sort_keys=False).rstrip(),
+        "```",
+        "",
+    ]
+
+
+def _method_appendix(method, config) -> list[str]:
     reading = (
         "S1 is the share of the output's variance explained by a parameter alone, ST "
         "includes all its interactions."
@@ -367,7 +414,7 @@ def write_report(
         else "mu_star is the mean absolute elementary effect of a parameter, sigma the "
         "spread of its effects (interactions and non-linearity)."
     )
-    md += [
+    return [
         template(
             __package__,
             "appendix.md",
@@ -376,12 +423,80 @@ def write_report(
             method_reading=reading,
         ),
         "",
-        *[a + "\n" for a in appendix],
-        "## Configuration",
+    ]
+
+
+def _write_network_report(
+    path, *, config, tracks, network, blocks, appendix, method, scenarios, indices_paths,
+    labels, scenario_figure, sections, heads, figure_tracks,
+) -> None:  # fmt: skip
+    """A network study's report: the summary page (reports/<study>.md) and one page per
+    line (reports/<study>/lines/<track>.md) with its section and its indices."""
+    import pandas as pd
+
+    from railslosh.study.report.headline import summary_table
+    from railslosh.study.report.network import line_page, summary_page
+
+    net = _load(network["runs"])
+    ind = _load(network["indices"])
+    if ind is not None and "output" not in ind.dims:  # no indices (the reason is in it)
+        ind = None
+    ranking = pd.read_csv(network["hotspots"], keep_default_na=True)
+    ranking["side"] = ranking["side"].fillna("")
+    lines = pd.read_csv(network["lines"]).set_index("track")
+    per_track = {
+        t: {
+            "length_km": float(lines.loc[t, "length_km"]),
+            "curves": int(lines.loc[t, "curves"]),
+            "max_p95": float(lines.loc[t, "max_p95"]),
+            "p_worst": float(lines.loc[t, "p_worst"]),
+        }
+        for t in tracks
+    }
+    unsafe = {t: float(lines.loc[t, "unsafe_share"]) for t in tracks}
+    header = "\n".join(
+        [
+            f"# Sensitivity study `{config['study']}`",
+            "",
+            f"Generated {_dt.datetime.now(_dt.UTC).strftime('%Y-%m-%d %H:%M UTC')} by "
+            f"railslosh {package_version()} (git {git_revision()}) from the configuration at "
+            "the end of this report. Do not edit: rerun `snakemake` to regenerate.",
+        ]
+    )
+    md = summary_page(
+        study=config["study"],
+        header=header,
+        net=net,
+        indices=ind,
+        ranking=ranking,
+        per_track=per_track,
+        unsafe=unsafe,
+        report_path=path,
+        map_path=network.get("map"),
+        n_base=int(config["sampling"]["n"]),
+    )
+    md += [
+        "Each line's own sizes (the one-track report's answer, per line; extra damage on the "
+        "rail with the larger median):",
         "",
-        "```yaml",
-        yaml.safe_dump(config, sort_keys=False).rstrip(),
-        "```",
+        *summary_table(heads),
         "",
     ]
+    md += scenarios_section(list(scenarios), indices_paths, labels, scenario_figure, path)
+    md += list(sections)
+    md += [*_method_appendix(method, config), *_configuration(config)]
     atomic_write_text(path, "\n".join(md))
+    back = os.path.relpath(path, _lines_dir(path))
+    for name, block, app in zip(tracks, blocks, appendix, strict=True):
+        page = line_page(path, name)
+        page.parent.mkdir(parents=True, exist_ok=True)
+        shown = figure_tracks is None or name in figure_tracks
+        note = "" if shown else (
+            "Figures are drawn only for the lines in the network ranking's top and those "
+            "`report.lines` lists; this line has its tables only.\n\n"
+        )  # fmt: skip
+        text = (
+            f"[Back to the network summary]({back})\n\n{note}{block}\n\n"
+            f"## Sensitivity indices of `{name}`\n\n{app}\n"
+        )
+        atomic_write_text(page, text)

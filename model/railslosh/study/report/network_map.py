@@ -72,7 +72,9 @@ def plot_network_map(
         s, x, y = plan
         line = (s, x, y)
         starts, ends = fld["segment_start"].values, fld["segment_end"].values
-        segs += [segment_polyline(line, float(a), float(b)) for a, b in zip(starts, ends)]
+        segs += [
+            segment_polyline(line, float(a), float(b)) for a, b in zip(starts, ends, strict=True)
+        ]
         vals.append(segment_q95(fld))
         lines_xy.append((x, y))
         drawn.append(t)
