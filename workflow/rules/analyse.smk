@@ -117,9 +117,11 @@ rule report:
         indices=expand(f"{RESULTS}/{{track}}/indices.nc", track=TRACKS),
         field=expand(f"{RESULTS}/{{track}}/field.nc", track=TRACKS),
         track_files=expand(f"{RESULTS}/{{track}}/track.nc", track=TRACKS),
-        figures=expand(
+        # the figures of every track of a one-track study; of a network, those of the lines
+        # the ranking puts in its top and of report.lines (figure_tracks: common.smk)
+        figures=lambda wildcards: expand(
             f"{REPORTS}/{NAME}/{{track}}-{{fig}}.png",
-            track=TRACKS,
+            track=figure_tracks(),
             fig=FIGURES + FIELD_FIGURES,
         ),
         levels=stopping_decisions,
@@ -171,8 +173,9 @@ rule conclusions:
 
 
 # a study with several tracks is a network (docs/network.md): its answers per run, their
-# indices, the ranking of its hot spots by curve, one GeoJSON of all lines and the map
-rule network:
+# indices, the ranking of its hot spots by curve, one GeoJSON of all lines and the map; a
+# checkpoint: its lines.csv says which lines get figures (figure_tracks, common.smk)
+checkpoint network:
     input:
         runs=expand(f"{RESULTS}/{{track}}/runs.nc", track=TRACKS),
         field=expand(f"{RESULTS}/{{track}}/field.nc", track=TRACKS),

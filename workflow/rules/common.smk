@@ -172,6 +172,45 @@ def plan_kind(track):
     return "geographic" if geographic else "local"
 
 
+def figure_tracks():
+    """The tracks whose figures the report shows: every track of a one-track study; in a
+    network, the report.figure_lines first lines of network/lines.csv (by P(worst on
+    network), then the 95 % relative damage; the network checkpoint's output) and those of
+    report.lines, in the study's order (docs/network.md)."""
+    if not NETWORK:
+        return list(TRACKS)
+    import csv
+
+    with open(checkpoints.network.get().output.lines, newline="") as f:
+        rows = list(csv.DictReader(f))
+
+    def key(row):
+        def num(v):
+            try:
+                x = float(v)
+            except ValueError:
+                return float("-inf")
+            return x if x == x else float("-inf")  # NaN last
+
+        return (-num(row["p_worst"]), -num(row["max_p95"]))
+
+    ranked = [r["track"] for r in sorted(rows, key=key)]
+    want = set(ranked[: STUDY["report"]["figure_lines"]]) | set(STUDY["report"]["lines"])
+    return [t for t in TRACKS if t in want]
+
+
+def static_figure_tracks():
+    """The tracks whose figures are targets of `all` when the DAG is built: every track of
+    a one-track study; in a network, report.lines and the tracks that have figures already
+    (so that a damaged one is found and rebuilt); the ranking's top come with the report."""
+    if not NETWORK:
+        return list(TRACKS)
+    have = {
+        t for t in TRACKS if Path(f"{REPORTS}/{NAME}/{t}-{FIGURES[0]}.png").is_file()
+    }
+    return [t for t in TRACKS if t in have or t in STUDY["report"]["lines"]]
+
+
 def study_targets():
     """Every result file of the study: a missing one is rebuilt by a plain `snakemake`."""
     per_track = [
@@ -193,7 +232,7 @@ def study_targets():
         *expand(f"{RESULTS}/{{track}}/segments.geojson", track=GEOGRAPHIC),
         *expand(
             f"{REPORTS}/{NAME}/{{track}}-{{fig}}.{{ext}}",
-            track=TRACKS,
+            track=static_figure_tracks(),
             fig=FIGURES + FIELD_FIGURES,
             ext=FIGURE_FORMATS,
         ),

@@ -156,6 +156,14 @@ properties:
     description: the study's figures (reports/<study>/)
     properties:
       svg: {type: boolean, default: false, description: "also an SVG (vector) copy beside each PNG, for publications (drawing it costs ~20 % of a figures job)"}
+  report:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the report of a study with several tracks, a network (docs/network.md)
+    properties:
+      lines: {type: array, items: {type: string}, default: [], description: "tracks (by name) whose pages get the per-track figures besides those the network's ranking puts in its top figure_lines"}
+      figure_lines: {type: integer, minimum: 0, default: 5, description: "the first lines of the network's ranking (by P(worst on network), then the 95 % relative damage) that get their figures"}
   outputs:
     type: array
     minItems: 1

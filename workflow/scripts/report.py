@@ -51,6 +51,9 @@ def main(snakemake):
             stopping = stopping_lines(decisions, p.max_n)
         # a network study's files (rule network), named net_runs, net_indices, ...
         network = {k[4:]: v for k, v in inp.items() if k.startswith("net_")}
+        # the tracks whose figures are inputs (a network: the ranking's top, report.lines)
+        names = {Path(f).name for f in inp.figures}
+        shown = [t for t in p.tracks if f"{t}-indices.png" in names]
         write_report(
             snakemake.output.report,
             config=config,
@@ -59,12 +62,13 @@ def main(snakemake):
             indices_paths=list(inp.indices),
             field_paths=list(inp.field),
             track_paths=list(inp.track_files),
-            figure_dir=Path(inp.figures[0]).parent,
+            figure_dir=Path(snakemake.output.report).with_suffix(""),
             scenarios=pairs,
             scenario_labels=labels,
             scenario_figure=snakemake.output.scenarios[0] if pairs else None,
             sections=stopping,
             network=network or None,
+            figure_tracks=shown,
         )
         log.info("wrote %s", snakemake.output.report)
 

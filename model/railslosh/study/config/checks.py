@@ -411,6 +411,24 @@ def _check_outputs(cfg: Mapping) -> None:
         seen[name] = i
 
 
+def _check_report(cfg: Mapping) -> None:
+    """report.lines: names of the study's tracks; no track may be named 'network' (the
+    network's folder, results/<study>/network)."""
+    names = list(track_names(cfg))
+    if "network" in names and len(names) > 1:
+        _fail(
+            "tracks: a track named 'network' clashes with the network's results folder "
+            "(results/<study>/network); give it another name"
+        )
+    report = cfg.get("report", {})
+    for i, name in enumerate(report.get("lines", [])):
+        if name not in names:
+            _fail(
+                f"report.lines[{i}]: '{name}' is not a track of the study; its tracks are: "
+                + ", ".join(names)
+            )
+
+
 def validate_study(config: Mapping, schema=None) -> dict:
     """The resolved study configuration (defaults filled in), or :class:`StudyConfigError`.
 
@@ -446,6 +464,7 @@ def validate_study(config: Mapping, schema=None) -> dict:
     check_model(cfg, _fail)
     check_size(cfg, _fail)
     _check_outputs(cfg)
+    _check_report(cfg)
     if cfg["paper"]["enabled"]:
         track = Path(cfg["paper"]["track"])
         if not track.is_file():
