@@ -277,6 +277,16 @@ CONFIG_CASES = [
     (_with("paper.enabled", "yes"), "paper.enabled: needs true or false, got 'yes' (text)"),
     (_with("parameters", DELETE), "missing key 'parameters'"),
     (_with("results_dir", 5), "results_dir: needs a string, got 5"),
+    (
+        _with("report", {"lines": ["paper-path", "nope"]}),
+        "report.lines[1]: 'nope' is not a track of the study; its tracks are: paper-path, "
+        "main-line",
+    ),
+    (_with("report", {"figure_lines": -1}), "report.figure_lines: must be >= 0, got -1"),
+    (
+        _with("tracks", [PAPER, {"file": PAPER, "name": "network"}]),
+        "tracks: a track named 'network' clashes with the network's results folder",
+    ),
 ]
 
 

@@ -188,7 +188,12 @@ checkpoint network:
         hotspots_md=f"{RESULTS}/network/hotspots.md",
         lines=f"{RESULTS}/network/lines.csv",
         geojson=f"{RESULTS}/network/segments.geojson",
-        map=f"{RESULTS}/network/map.png",
+        map=report(
+            f"{RESULTS}/network/map.png",
+            caption="../report/network.rst",
+            category="Network",
+            labels={"figure": "network map"},
+        ),
     log:
         f"{LOGS}/network.log",
     conda:

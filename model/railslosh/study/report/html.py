@@ -11,6 +11,7 @@ is HTML-escaped.  An image becomes what ``image(src, alt)`` returns (default: an
 from __future__ import annotations
 
 import html
+import posixpath
 import re
 from collections.abc import Callable
 from urllib.parse import quote
@@ -170,6 +171,7 @@ def report_figure_link(base: str) -> Callable[[str, str], str]:
 
     def image(src: str, alt: str) -> str:
         path = f"{base.rstrip('/')}/{src}" if base else src
+        path = posixpath.normpath(path)  # reports/../results/<study>/network/map.png
         key = html.escape(path.replace("\\", "\\\\").replace("'", "\\'"))
         show = (
             f"if(window.app&amp;&amp;window.results&amp;&amp;results['{key}']){{app.setView("
