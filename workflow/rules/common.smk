@@ -195,14 +195,17 @@ def figure_tracks():
         return (-num(row["p_worst"]), -num(row["max_p95"]))
 
     ranked = [r["track"] for r in sorted(rows, key=key)]
-    want = set(ranked[: STUDY["report"]["figure_lines"]]) | set(STUDY["report"]["lines"])
+    want = set(ranked[: STUDY["report"]["figure_lines"]]) | set(
+        STUDY["report"]["lines"]
+    )
     return [t for t in TRACKS if t in want]
 
 
 def static_figure_tracks():
     """The tracks whose figures are targets of `all` when the DAG is built: every track of
     a one-track study; in a network, report.lines and the tracks that have figures already
-    (so that a damaged one is found and rebuilt); the ranking's top come with the report."""
+    (so that a damaged one is found and rebuilt); the ranking's top come with the report.
+    """
     if not NETWORK:
         return list(TRACKS)
     have = {
