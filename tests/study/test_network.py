@@ -227,6 +227,7 @@ def test_network_outputs_recomputed_with_numpy(real_network):
     static = sum(s.sum(axis=1) for s in static_len.values())
     ok = out["valid"].values
     assert ok.all()  # no lift-off at these speeds
+    assert "fill_level" in out and "overturning_acceleration" not in out  # inputs only
     np.testing.assert_allclose(out["network_damage_total"].values, total, rtol=1e-12)
     np.testing.assert_allclose(out["network_damage_index"].values, total / static, rtol=1e-12)
     rel = {t: D[t] / (static_len[t] / D[t].shape[2])[:, :, None] for t in D}

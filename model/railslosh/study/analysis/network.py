@@ -78,15 +78,17 @@ class NetworkSums:
 
 
 def _run_inputs(runs: xr.Dataset) -> dict:
-    """The run-level variables of a track's runs that describe the train (the design's
-    inputs and the derived ones), not its results."""
-    keep = {}
-    for name, var in runs.data_vars.items():
-        if var.dims == ("run",) and name not in ("stable", "valid", "failure"):
-            if name in NETWORK_OUTPUTS or var.dtype.kind not in "fiub":
-                continue
-            keep[name] = var
-    return keep
+    """The run-level variables of a track's runs that describe the train: the quantities
+    of the input registry (sampled or fixed; the same on every track), not its results."""
+    from railslosh.quantities.inputs import CATEGORICAL, PARAMETERS, RUN_QUANTITIES
+
+    names = set(PARAMETERS) | set(RUN_QUANTITIES) | set(CATEGORICAL)
+    names |= {f"damped_{n}" for n in PARAMETERS}  # the damped reference's own damping
+    return {
+        n: v
+        for n, v in runs.data_vars.items()
+        if v.dims == ("run",) and n in names and v.dtype.kind in "fiub"
+    }
 
 
 def accumulate(
