@@ -128,7 +128,7 @@ def plot_network_map(
             + (f", R {r.radius_m:.0f} m" if np.isfinite(r.radius_m) else "")
             for i, r in enumerate(top.itertuples(), start=1)
         ]
-        place_labels(
+        placed = place_labels(
             fig,
             ax,
             list(zip(cx, cy, strict=True)),
@@ -137,5 +137,18 @@ def plot_network_map(
             fontsize=7,
             color="tab:blue",
         )
+        shown = {a.get_text() for a in placed}
+        left = [t.split(".")[0] for t in texts if t not in shown]
+        if left:  # crowded: no room beside the others; the report's ranking lists them
+            ax.text(
+                0.005,
+                0.005,
+                f"not labelled (no room): {', '.join('#' + n for n in left)}; see the ranking",
+                transform=ax.transAxes,
+                ha="left",
+                va="bottom",
+                fontsize=6,
+                color="tab:blue",
+            )
     save_figure(fig, path)
     return drawn
