@@ -592,3 +592,31 @@ def test_report_leads_with_the_sizes_computed_here_from_runs_nc(tiny_study):
             assert share == "none"
         else:
             assert f"{unsafe.sum()} of {unsafe.size} runs" in share
+
+
+def test_a_network_draws_figures_only_for_the_lines_that_matter(tiny_study, tmp_path):
+    """Two tracks are a network: with report.figure_lines: 1 only the first line of
+    network/lines.csv (by P(worst on network)) gets its figures job; the other line's page
+    has its tables only (docs/network.md)."""
+    import csv
+
+    wd = copy_study(tiny_study, tmp_path / "study")
+    for f in (wd / "reports" / "tiny").glob("*-*.*"):
+        f.unlink()  # no figures yet
+    cfg = write_config(wd, tiny_config(report={"figure_lines": 1}), name="one.yaml")
+    jobs = planned_jobs(snakemake(wd, "-n", configfile=cfg))
+    assert jobs.get("figures") == 1 and jobs.get("report") == 1, jobs
+    with open(wd / RES / "network" / "lines.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    first = max(rows, key=lambda r: float(r["p_worst"]))["track"]
+    other = next(t for t in TINY_TRACKS if t != first)
+    proc = snakemake(wd, configfile=cfg)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (wd / "reports" / "tiny" / f"{first}-indices.png").is_file()
+    assert not list((wd / "reports" / "tiny").glob(f"{other}-*.png"))
+    page = (wd / "reports" / "tiny" / "lines" / f"{other}.md").read_text()
+    assert "![" not in page and "tables only" in page
+    assert (
+        f"](../{first}-map-damage.png)"
+        in (wd / "reports" / "tiny" / "lines" / f"{first}.md").read_text()
+    )

@@ -143,9 +143,12 @@ def accumulate(
         acc.km_above += above @ length / 1000.0
         tmax = np.max(rel, axis=(1, 2))
         acc.track_max[name] = tmax
+        # where this track's maximum lies, only in the runs where it can still be the
+        # network's (the running maximum only grows): memory O(runs) but for exact ties
+        live = np.flatnonzero(tmax >= acc.peak)
+        r, rail, seg = np.nonzero(rel[live] == tmax[live, None, None])
+        acc.ties[name] = (live[r], rail, seg)
         acc.peak = np.maximum(acc.peak, tmax)
-        r, rail, seg = np.nonzero(rel == tmax[:, None, None])
-        acc.ties[name] = (r, rail, seg)
         for flag in ("unsafe", "lift_off"):
             if flag in runs:
                 hit = runs[flag].transpose("run", ...).values.astype(float).max(axis=-1) > 0.5
