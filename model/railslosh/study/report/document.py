@@ -439,8 +439,9 @@ def _write_network_report(
 
     net = _load(network["runs"])
     ind = _load(network["indices"])
+    refused = ""
     if ind is not None and "output" not in ind.dims:  # no indices (the reason is in it)
-        ind = None
+        ind, refused = None, str(ind.attrs.get("refused", ""))
     ranking = pd.read_csv(network["hotspots"], keep_default_na=True)
     ranking["side"] = ranking["side"].fillna("")
     lines = pd.read_csv(network["lines"]).set_index("track")
@@ -474,6 +475,7 @@ def _write_network_report(
         report_path=path,
         map_path=network.get("map"),
         n_base=int(config["sampling"]["n"]),
+        indices_refused=refused,
     )
     md += [
         "Each line's own sizes (the one-track report's answer, per line; extra damage on the "

@@ -98,7 +98,7 @@ def lines_table(per_track: Mapping[str, dict], pages: Mapping[str, str], unsafe)
                 str(s["curves"]),
                 "–" if not np.isfinite(s["max_p95"]) else f"{s['max_p95']:.2f}",
                 f"{s['p_worst']:.3f}",
-                "–" if u is None else ("none" if u == 0 else f"{100 * u:.1f} %"),
+                "–" if u is None or u != u else ("none" if u == 0 else f"{100 * u:.1f} %"),
             ]
         )
     return md_table(head, body).splitlines()
@@ -128,6 +128,7 @@ def summary_page(
     report_path,
     map_path=None,
     n_base: int | None = None,
+    indices_refused: str = "",
 ) -> list[str]:
     """The summary page's Markdown lines (the report's first page for a network study)."""
     from railslosh.study.analysis.network import ranking_table
@@ -169,6 +170,8 @@ def summary_page(
             *refusals(indices),
             "",
         ]
+    elif indices_refused:
+        md += [f"No indices of the network's outputs: {indices_refused}", ""]
     md += ["### Validity", "", *validity_lines(net), "", "## The lines", ""]
     md += [*lines_table(per_track, pages, unsafe), ""]
     return md
