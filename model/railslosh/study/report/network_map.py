@@ -82,7 +82,11 @@ def plot_network_map(
         fig, ax = plt.subplots(figsize=(MAP_WIDTH, 3.0), layout="constrained")
         ax.set_axis_off()
         ax.text(
-            0.5, 0.5, "no track of the study has a place on the Earth", ha="center", va="center"
+            0.5,
+            0.5,
+            "no track has along-rail statistics (field.nc) and a place on the Earth",
+            ha="center",
+            va="center",
         )
         save_figure(fig, path)
         return drawn
