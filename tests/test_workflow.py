@@ -524,10 +524,12 @@ def test_a_study_on_irregular_track(tmp_path):
 
 def test_svg_copies_only_with_figures_svg(tmp_path):
     """figures.svg (default false): the dry run of a fresh study plans PNGs only; with it,
-    an SVG beside each PNG (tiny.yaml, whose outputs the tests above check)."""
+    an SVG beside each PNG (tiny.yaml, whose outputs the tests above check).  Two tracks
+    are a network: the figures of a line in report.lines are planned before the network's
+    ranking exists (docs/network.md)."""
     for svg in (False, True):
         wd = workdir(tmp_path / str(svg))
-        cfg = tiny_config(figures={"svg": svg})
+        cfg = tiny_config(figures={"svg": svg}, report={"lines": ["paper-path"]})
         proc = snakemake(wd, "-n", *RULE_BLOCKS, configfile=write_config(wd, cfg))
         assert proc.returncode == 0, proc.stderr[-3000:]
         out = proc.stdout + proc.stderr
