@@ -62,10 +62,16 @@ def test_every_declared_output_exists(tiny_study):
             assert (tiny_study / "reports" / "tiny" / f"{t}-{f}.svg").exists()
         assert (tiny_study / RES / "logs" / "gather" / f"{t}.log").exists()
     report = (tiny_study / "reports" / "tiny.md").read_text()
+    # two tracks are a network (docs/network.md): the summary first, a page per line
+    assert report.index("## The network") < report.index("## The lines")
     for t in TINY_TRACKS:
-        assert f"Track `{t}`" in report
-        assert f"tiny/{t}-indices.png" in report
-    assert "log_hot_spot_ratio_right" in report
+        page = (tiny_study / "reports" / "tiny" / "lines" / f"{t}.md").read_text()
+        assert f"](tiny/lines/{t}.md)" in report
+        assert f"Track `{t}`" in page
+        assert f"](../{t}-indices.png)" in page
+        assert "log_hot_spot_ratio_right" in page
+    for f in ("runs.nc", "indices.nc", "hotspots.csv", "segments.geojson", "map.png"):
+        assert (tiny_study / RES / "network" / f).stat().st_size > 0
     assert "num_resamples: 50" in report and "tracks/main-line.yaml" in report
     assert not list(tiny_study.rglob(".*.tmp")), "temporary files left behind"
 
@@ -142,6 +148,7 @@ def test_a_missing_chunk_is_rebuilt_with_what_depends_on_it(tiny_study, tmp_path
         "indices": 1,
         "field": 1,
         "figures": 1,
+        "network": 1,
         "report": 1,
         "conclusions": 1,
         "all": 1,
@@ -166,6 +173,7 @@ def test_changing_num_resamples_reruns_only_the_analysis(tiny_study, tmp_path):
         "indices": 2,
         "field": 2,
         "figures": 2,
+        "network": 1,
         "report": 1,
         "conclusions": 1,
         "all": 1,
@@ -441,7 +449,7 @@ def test_along_the_rail_field_maps_and_geojson(tiny_study, tmp_path):
     assert lines[0].startswith("# x, y: m (local plan") and len(lines) == 2 + 2 * n_seg
     for fig in ("map-damage", "map-dominant", "along-track", "validity"):
         assert (tiny_study / "reports" / "tiny" / f"paper-path-{fig}.png").stat().st_size > 5000
-    report = (tiny_study / "reports" / "tiny.md").read_text()
+    report = (tiny_study / "reports" / "tiny" / "lines" / "paper-path.md").read_text()
     assert "### Hot spots by curve" in report and "P(hot spot)" in report
     assert "### Validity" in report
     out = tmp_path / "map.geojson"
@@ -516,10 +524,12 @@ def test_a_study_on_irregular_track(tmp_path):
 
 def test_svg_copies_only_with_figures_svg(tmp_path):
     """figures.svg (default false): the dry run of a fresh study plans PNGs only; with it,
-    an SVG beside each PNG (tiny.yaml, whose outputs the tests above check)."""
+    an SVG beside each PNG (tiny.yaml, whose outputs the tests above check).  Two tracks
+    are a network: the figures of a line in report.lines are planned before the network's
+    ranking exists (docs/network.md)."""
     for svg in (False, True):
         wd = workdir(tmp_path / str(svg))
-        cfg = tiny_config(figures={"svg": svg})
+        cfg = tiny_config(figures={"svg": svg}, report={"lines": ["paper-path"]})
         proc = snakemake(wd, "-n", *RULE_BLOCKS, configfile=write_config(wd, cfg))
         assert proc.returncode == 0, proc.stderr[-3000:]
         out = proc.stdout + proc.stderr
@@ -528,8 +538,11 @@ def test_svg_copies_only_with_figures_svg(tmp_path):
 
 
 def _answer_section(report: str) -> str:
-    start = report.index("## The answer")
-    return report[start : report.index("\n## ", start + 5)]
+    """The section with the table of the tracks' sizes: "The answer" of a one-track study,
+    "The lines" of a network's summary page (docs/network.md)."""
+    start = report.index("## The answer" if "## The answer" in report else "## The lines")
+    end = report.find("\n## ", start + 5)
+    return report[start : end if end >= 0 else len(report)]
 
 
 def test_report_leads_with_the_sizes_computed_here_from_runs_nc(tiny_study):
@@ -540,7 +553,7 @@ def test_report_leads_with_the_sizes_computed_here_from_runs_nc(tiny_study):
     import re
 
     answer = _answer_section((tiny_study / "reports" / "tiny.md").read_text())
-    assert answer.index("## The answer") < answer.index("| track |")
+    assert answer.index("## The ") < answer.index("| track |")
     number = r"([+-]?[0-9.]+(?:e[+-]?[0-9]+)?)"
     for track in ("paper-path", "main-line"):
         with xr.open_dataset(tiny_study / RES / track / "runs.nc") as runs:
@@ -581,3 +594,31 @@ def test_report_leads_with_the_sizes_computed_here_from_runs_nc(tiny_study):
             assert share == "none"
         else:
             assert f"{unsafe.sum()} of {unsafe.size} runs" in share
+
+
+def test_a_network_draws_figures_only_for_the_lines_that_matter(tiny_study, tmp_path):
+    """Two tracks are a network: with report.figure_lines: 1 only the first line of
+    network/lines.csv (by P(worst on network)) gets its figures job; the other line's page
+    has its tables only (docs/network.md)."""
+    import csv
+
+    wd = copy_study(tiny_study, tmp_path / "study")
+    for f in (wd / "reports" / "tiny").glob("*-*.*"):
+        f.unlink()  # no figures yet
+    cfg = write_config(wd, tiny_config(report={"figure_lines": 1}), name="one.yaml")
+    jobs = planned_jobs(snakemake(wd, "-n", configfile=cfg))
+    assert jobs.get("figures") == 1 and jobs.get("report") == 1, jobs
+    with open(wd / RES / "network" / "lines.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    first = max(rows, key=lambda r: float(r["p_worst"]))["track"]
+    other = next(t for t in TINY_TRACKS if t != first)
+    proc = snakemake(wd, configfile=cfg)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert (wd / "reports" / "tiny" / f"{first}-indices.png").is_file()
+    assert not list((wd / "reports" / "tiny").glob(f"{other}-*.png"))
+    page = (wd / "reports" / "tiny" / "lines" / f"{other}.md").read_text()
+    assert "![" not in page and "tables only" in page
+    assert (
+        f"](../{first}-map-damage.png)"
+        in (wd / "reports" / "tiny" / "lines" / f"{first}.md").read_text()
+    )
