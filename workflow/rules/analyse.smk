@@ -207,7 +207,7 @@ checkpoint network:
         runtime=20,
     params:
         tracks=list(TRACKS),
-        lines={t: t for t in TRACKS},
+        lines=TRACK_LINE,
         origins=TRACK_ORIGIN,
         analysis=STUDY["analysis"],
         field=STUDY["field"],

@@ -59,6 +59,7 @@ SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
 GEOGRAPHIC = study_config.geographic_tracks(STUDY)
 # a local track's georeference (tracks[i].origin), None for the others
 TRACK_ORIGIN = study_config.track_origins(STUDY)
+TRACK_LINE = study_config.track_lines(STUDY)
 # the figures' formats: PNG, and an SVG copy of each with figures.svg
 FIGURE_FORMATS = ["png", "svg"] if STUDY["figures"]["svg"] else ["png"]
 SCENARIO_FIGURES = [

@@ -177,6 +177,17 @@ def track_networks(cfg: Mapping) -> dict[str, dict | None]:
     return {e["name"]: e["network"] for e in track_entries(cfg)}
 
 
+def track_lines(cfg: Mapping) -> dict[str, str]:
+    """name -> the line the track belongs to: its network line, else its ``line_name``, else
+    the track's own name (the network outputs' ``line`` column, docs/network.md)."""
+    out = {}
+    for e in track_entries(cfg):
+        net = e.get("network")
+        line = net.get("line") if net else e["options"].get("line_name")
+        out[e["name"]] = str(line) if line else e["name"]
+    return out
+
+
 def track_names(cfg: Mapping) -> dict[str, str]:
     """name -> track file, in the order of ``tracks``."""
     return {e["name"]: e["file"] for e in track_entries(cfg)}
