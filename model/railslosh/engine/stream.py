@@ -133,6 +133,7 @@ def stream_coefficients(system: System, disc: Discrete, x0, excitation, exponent
         "P": P,
         "h": h,
         "y0": y0,
+        "Ti": Ti,
         "n": expo,
         "ah": ah,
         "al": al,

@@ -123,3 +123,89 @@ def build(
         G[:, inputs.index(inp), names.index(s)] = g
     S = np.ascontiguousarray(np.stack([sig[s] for s in names]), dtype=float)
     return Excitation(tuple(inputs), names, S, G)
+
+
+#: how a signal is read between stations at variable speed: linear interpolation, or the
+#: value of the interval (the slope of a piecewise-linear signal)
+SIGNAL_MODES = ("linear", "interval")
+#: the speed terms of a gain at variable speed: c0 + c1 v + c2 v^2 + c3 v'
+SPEED_TERMS = ("1", "v", "v^2", "v'")
+
+
+@dataclass(frozen=True)
+class ProfileExcitation:
+    """The excitation at variable speed (docs/model.md, "Variable speed"): the inputs of run
+    i at time t are u_ij(t) = sum_c (sum_p terms[p, j, c, i] w_p(t)) signal_c(s_i(t)), with
+    w = (1, v, v^2, v') of the run's speed profile and the signals read at the car's station
+    s_i(t): linearly interpolated (``mode`` 0) or the value of the interval (``mode`` 1)."""
+
+    inputs: tuple[str, ...]
+    signal_names: tuple[str, ...]
+    signals: np.ndarray  # (n_signals, K)
+    mode: np.ndarray  # (n_signals,) int64: 0 linear, 1 interval
+    terms: np.ndarray  # (4, m, n_signals, N)
+    #: the regular part of psi'' = v' (u + c)' / e where the plane's roll enters by angle and
+    #: rate (its force feedthrough, output only): speed terms (4, n_signals, N), or None
+    feed_terms: np.ndarray | None = None
+    #: its force per rad/s^2 (N,), set by the set-up from the system (Dz of psi'')
+    feed_gain: np.ndarray | None = None
+
+    def at(self, sigma: np.ndarray, v: np.ndarray, vdot: np.ndarray) -> np.ndarray:
+        """Inputs (N, m) at fractional stations ``sigma`` (N,) with speeds ``v`` and
+        accelerations ``vdot`` (N,): the operations of the compiled kernel, in its order."""
+        K = self.signals.shape[1]
+        j = np.minimum(np.floor(sigma).astype(np.int64), K - 2)
+        w = sigma - j
+        lo = self.signals[:, j]  # (nsig, N)
+        hi = self.signals[:, j + 1]
+        val = np.where(self.mode[:, None] == 0, lo + w * (hi - lo), lo)
+        T = self.terms
+        v2 = v * v
+        g = T[0] + T[1] * v + T[2] * v2 + T[3] * vdot  # (m, nsig, N)
+        u = g[:, 0] * val[0]
+        for c in range(1, val.shape[0]):
+            u = u + g[:, c] * val[c]
+        return u.T
+
+
+#: the key of a channel's speed terms for the regular part of psi'' (output only, see
+#: :class:`ProfileExcitation`)
+FEEDTHROUGH = "track_roll_acceleration_feedthrough"
+
+
+def build_profile(track, p: dict[str, np.ndarray], channels=DEFAULT_CHANNELS, inputs=None):
+    """The :class:`ProfileExcitation` of N runs on ``track`` (each channel's
+    ``profile_signals`` and ``speed_terms``); a channel without them cannot run at variable
+    speed (ParameterError)."""
+    inputs = inputs_of(channels) if inputs is None else tuple(inputs)
+    sig: dict[str, tuple] = {}
+    terms: dict[tuple[str, str], list] = {}
+    n = int(np.size(p["contact_arm"]))
+    for name in channels:
+        ch = _channel(name)
+        if not (hasattr(ch, "profile_signals") and hasattr(ch, "speed_terms")):
+            raise ParameterError(
+                f"excitation '{name}' has no speed terms (profile_signals, speed_terms): it "
+                "cannot run at a variable speed profile; give speed_kmh"
+            )
+        for inp in ch.INPUTS:
+            if inp not in inputs:
+                raise ParameterError(f"excitation '{name}' drives '{inp}', which the model lacks")
+        sig.update(ch.profile_signals(track))  # (the same name: the same signal)
+        for key, cs in ch.speed_terms(p).items():
+            cs = [np.broadcast_to(np.asarray(c, dtype=float), (n,)) for c in cs]
+            terms[key] = [a + b for a, b in zip(terms[key], cs, strict=True)] if key in terms else cs
+    names = tuple(sig)
+    T = np.zeros((4, len(inputs), len(names), n))
+    F = np.zeros((4, len(names), n))
+    feed = False
+    for (inp, s), cs in terms.items():
+        for q in range(4):
+            if inp == FEEDTHROUGH:
+                F[q, names.index(s)] = cs[q]
+                feed = True
+            else:
+                T[q, inputs.index(inp), names.index(s)] = cs[q]
+    S = np.ascontiguousarray(np.stack([sig[s][0] for s in names]), dtype=float)
+    mode = np.array([SIGNAL_MODES.index(sig[s][1]) for s in names], dtype=np.int64)
+    return ProfileExcitation(tuple(inputs), names, S, mode, T, F if feed else None)

@@ -57,3 +57,34 @@ def gains(p: dict[str, np.ndarray], v: np.ndarray) -> dict[tuple[str, str], np.n
         ("track_roll", "cant"): 1.0 / e,
         ("track_roll_rate", "cant_slope"): v / e,
     }
+
+def interval_slope(values, ds: float) -> np.ndarray:
+    """The slope of a signal linear between stations on each interval [s_j, s_j+1] (the exact
+    derivative there), at index j; the last value repeats the last interval's."""
+    v = np.asarray(values, dtype=float)
+    if v.size < 2:
+        return np.zeros_like(v)
+    d = np.diff(v) / float(ds)
+    return np.r_[d, d[-1]]
+
+
+def profile_signals(track) -> dict[str, tuple[np.ndarray, str]]:
+    """At variable speed the slope u' is taken on the interval the car is in (the exact
+    derivative of the piecewise-linear cant, ``"interval"``), not interpolated between the
+    stations' central differences: the time samples fall between stations."""
+    u = np.asarray(track.cant, dtype=float)
+    return {"cant": (u, "linear"), "cant_slope": (interval_slope(u, track.ds), "interval")}
+
+
+def speed_terms(p: dict[str, np.ndarray]) -> dict[tuple[str, str], tuple]:
+    """c0 + c1 v + c2 v^2 + c3 v': psi = u / e, psi' = v u' / e.  The v' term of
+    psi'' = (v^2 u'' + v' u') / e needs no state input of its own: the shifted state of
+    :func:`railslosh.dynamics.build_system` is exact for any psi(t) with psi' = d psi / dt;
+    only its force feedthrough (the regular part v' u' / e of psi'', output only) is added
+    (``FEEDTHROUGH``; at constant speed psi'' has only the ramp ends' impulses, left out)."""
+    e = p["contact_arm"]
+    return {
+        ("track_roll", "cant"): (1.0 / e, 0.0, 0.0, 0.0),
+        ("track_roll_rate", "cant_slope"): (0.0, 1.0 / e, 0.0, 0.0),
+        ("track_roll_acceleration_feedthrough", "cant_slope"): (0.0, 0.0, 0.0, 1.0 / e),
+    }

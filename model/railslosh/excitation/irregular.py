@@ -261,3 +261,29 @@ def irregularity_for(track: Track, source, *, offsets=None) -> Irregularity:
     raise TrackError(
         f"irregularity {source!r}: expected a spectrum spec, a CSV path or an Irregularity"
     )
+
+def profile_signals(track) -> dict[str, tuple[np.ndarray, str]]:
+    """At variable speed also the slopes of cross-level and alignment (the v' terms of
+    psi'' = (v^2 c'' + v' c') / e and of the alignment's v^2 y'' + v' y'): central differences
+    interpolated linearly, like c'' and y'' (smooth signals; they enter the state here)."""
+    from railslosh.excitation.cant_roll import slope
+
+    irr = irregularity_of(track)
+    out = {k: (v, "linear") for k, v in signals(track).items()}
+    out["cross_level_slope_smooth"] = (slope(irr.cross_level, track.ds), "linear")
+    out["alignment_slope"] = (slope(irr.alignment, track.ds), "linear")
+    return out
+
+
+def speed_terms(p: dict[str, np.ndarray]) -> dict[tuple[str, str], tuple]:
+    """c0 + c1 v + c2 v^2 + c3 v' of each (input, signal) pair: a += -(g/e) c + v^2 y'' + v' y',
+    psi'' = (v^2 c'' + v' c') / e."""
+    e = p["contact_arm"]
+    s = p.get("irregularity_scale", 1.0)
+    return {
+        ("lateral_acceleration", "cross_level"): (-(GRAVITY / e) * s, 0.0, 0.0, 0.0),
+        ("track_roll_acceleration", "cross_level_d2"): (0.0, 0.0, s / e, 0.0),
+        ("lateral_acceleration", "alignment_d2"): (0.0, 0.0, s, 0.0),
+        ("track_roll_acceleration", "cross_level_slope_smooth"): (0.0, 0.0, 0.0, s / e),
+        ("lateral_acceleration", "alignment_slope"): (0.0, 0.0, 0.0, s),
+    }

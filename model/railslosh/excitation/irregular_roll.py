@@ -47,3 +47,33 @@ def gains(p: dict[str, np.ndarray], v: np.ndarray) -> dict[tuple[str, str], np.n
         ("track_roll_rate", "cross_level_slope"): v / e * s,
         ("lateral_acceleration", "alignment_d2"): v**2 * s,
     }
+
+def profile_signals(track) -> dict[str, tuple[np.ndarray, str]]:
+    """At variable speed: c linear, its slope on the interval (exact for c linear between
+    stations; psi' enters the outputs only), y'' linear, and the alignment's slope y' (central
+    differences, linear: it enters the state) for the v' y' term."""
+    from railslosh.excitation.cant_roll import interval_slope
+
+    irr = irregular.irregularity_of(track)
+    sig = irregular.signals(track)
+    return {
+        "cross_level": (sig["cross_level"], "linear"),
+        "cross_level_slope": (interval_slope(sig["cross_level"], track.ds), "interval"),
+        "alignment_d2": (sig["alignment_d2"], "linear"),
+        "alignment_slope": (slope(irr.alignment, track.ds), "linear"),
+    }
+
+
+def speed_terms(p: dict[str, np.ndarray]) -> dict[tuple[str, str], tuple]:
+    """c0 + c1 v + c2 v^2 + c3 v': a += -(g/e) c + v^2 y'' + v' y', psi = c / e,
+    psi' = v c' / e (the v' c' / e of psi'' is in the shifted state, as for the cant)."""
+    e = p["contact_arm"]
+    s = p.get("irregularity_scale", 1.0)
+    return {
+        ("lateral_acceleration", "cross_level"): (-(GRAVITY / e) * s, 0.0, 0.0, 0.0),
+        ("track_roll", "cross_level"): (s / e, 0.0, 0.0, 0.0),
+        ("track_roll_rate", "cross_level_slope"): (0.0, s / e, 0.0, 0.0),
+        ("track_roll_acceleration_feedthrough", "cross_level_slope"): (0.0, 0.0, 0.0, s / e),
+        ("lateral_acceleration", "alignment_d2"): (0.0, 0.0, s, 0.0),
+        ("lateral_acceleration", "alignment_slope"): (0.0, 0.0, 0.0, s),
+    }

@@ -36,3 +36,18 @@ def gains(p: dict[str, np.ndarray], v: np.ndarray) -> dict[tuple[str, str], np.n
         ("lateral_acceleration", "curvature"): v**2,
         ("lateral_acceleration", "cant"): -(GRAVITY / p["contact_arm"]),
     }
+
+def profile_signals(track) -> dict[str, tuple[np.ndarray, str]]:
+    """The signals at variable speed (:func:`railslosh.excitation.build_profile`): both linear
+    between stations."""
+    return {k: (v, "linear") for k, v in signals(track).items()}
+
+
+def speed_terms(p: dict[str, np.ndarray]) -> dict[tuple[str, str], tuple]:
+    """The gains as c0 + c1 v + c2 v^2 + c3 v' (v(t), v'(t) of a speed profile): a = v^2 kappa
+    - (g / e) u; curvature has no v' term (the centripetal acceleration of a point running
+    along the curve is v^2 kappa whatever its tangential acceleration)."""
+    return {
+        ("lateral_acceleration", "curvature"): (0.0, 0.0, 1.0, 0.0),
+        ("lateral_acceleration", "cant"): (-(GRAVITY / p["contact_arm"]), 0.0, 0.0, 0.0),
+    }

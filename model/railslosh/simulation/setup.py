@@ -4,7 +4,7 @@ station grid, form the excitation and start from static equilibrium."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -85,6 +85,9 @@ class Batch:
     disc: dynamics.Discrete
     excitation: excitation.Excitation
     x0: np.ndarray  # (N, n) state at the first station
+    #: the speed profiles (:class:`railslosh.simulation.profile.ProfileRuns`), None at
+    #: constant speed (``speed_kmh``); ``v_kmh`` is then each run's mean speed
+    profile: object = None
 
 
 def _channels(trk, channels, cant_roll=True):
@@ -97,11 +100,46 @@ def _channels(trk, channels, cant_roll=True):
     return excitation.default_channels(trk, cant_roll, has_irr)
 
 
+def check_speed_arguments(speed_kmh, speed_profile) -> None:
+    """Exactly one of ``speed_kmh`` and ``speed_profile`` (ParameterError otherwise)."""
+    if (speed_kmh is None) == (speed_profile is None):
+        raise ParameterError(
+            "give exactly one of speed_kmh (a constant speed per run, km/h) and speed_profile "
+            "(the speeds at the track's stations, m/s, (n_runs, n_stations) or (n_stations,))"
+            + (", not both" if speed_kmh is not None else "")
+        )
+
+
+def _profile_speeds(trk, params, speed_profile):
+    """(speed (N, K) m/s, speed_kmh for :func:`prepare`: a constant row's 3.6 v, a varying
+    row's mean speed) of a checked profile."""
+    from railslosh.engine.profile import check_profile, grid
+    from railslosh.simulation.profile import constant_rows
+
+    _, n_params = resolve(params)
+    v = check_profile(speed_profile, trk.n_stations, n_params)
+    batched = v.ndim == 2 or n_params is not None
+    rows = np.atleast_2d(v)
+    if n_params is not None and rows.shape[0] == 1:
+        rows = np.broadcast_to(rows, (n_params, rows.shape[1]))
+    rows = np.ascontiguousarray(rows, dtype=float)
+    const = constant_rows(rows)
+    kmh = rows[:, 0] / KMH
+    if (~const).any():
+        g = grid(rows[~const], trk.ds)
+        kmh = kmh.copy()
+        kmh[~const] = g.mean_speed / KMH
+    else:
+        g = None
+    return rows, (kmh if batched else kmh[0]), const, g
+
+
 def prepare_batch(
     track,
     params,
     *,
-    speed_kmh,
+    speed_kmh=None,
+    speed_profile=None,
     cargo="sloshing",
     sloshing_model="paper",
     hold="foh",
@@ -131,24 +169,34 @@ def prepare_batch(
     cross-level by psi'' = v^2 c'' / e), the computation of before, unchanged.
     ``wheel_offsets`` (m, the axle layout's): with ``cant_roll`` the car rests on the mean
     cant under its wheels (:func:`excitation.cant_roll.wheel_average`; the irregularity is
-    averaged when it is made); None or a single point at 0: the cant at the car's station."""
+    averaged when it is made); None or a single point at 0: the cant at the car's station.
+
+    ``speed_profile`` instead of ``speed_kmh``: the speeds (m/s) at the track's stations,
+    (N, K) or (K,) for every run, v^2 linear in s between stations (docs/model.md,
+    "Variable speed"); a row of equal values is the constant-speed run at 3.6 v km/h, the
+    others are solved on their own time grids (``Batch.profile``)."""
+    check_speed_arguments(speed_kmh, speed_profile)
     trk = as_track(track)
     if irregularity is not None:
         trk = irregular.attach(trk, irregular.irregularity_for(trk, irregularity))
     felt = trk  # the track as the car feels it
     if cant_roll and wheel_offsets is not None and np.any(np.asarray(wheel_offsets) != 0):
-        from dataclasses import replace
-
         from railslosh.excitation.cant_roll import wheel_average
 
         felt = replace(trk, cant=wheel_average(trk.cant, trk.ds, wheel_offsets))
     channels = _channels(felt, channels, cant_roll)
     channels += tuple(c for c in extra_channels if c not in channels)
     inputs = excitation.inputs_of(channels)
+    if speed_profile is not None:
+        rows, speed_kmh, const, grid = _profile_speeds(trk, params, speed_profile)
     p, v_kmh, n_runs, system = prepare(params, speed_kmh, cargo, sloshing_model, inputs)
     stable = dynamics.stable_runs(system)
     v = v_kmh * KMH
-    disc = dynamics.discretise(system, trk.ds / v, hold)
+    dt = trk.ds / v
+    if speed_profile is not None and grid is not None:
+        dt = dt.copy()
+        dt[~const] = grid.dt
+    disc = dynamics.discretise(system, dt, hold)
     exc = excitation.build(felt, p, v, channels, inputs)
     if check_lead_in(lead_in) > 0:
         x0 = lead_in_state(
@@ -156,4 +204,39 @@ def prepare_batch(
         )
     else:
         x0 = dynamics.equilibrium(system, exc.at(0))
-    return Batch(trk, p, v_kmh, n_runs, system, stable, disc, exc, x0)
+    profile = None
+    if speed_profile is not None:
+        profile = _profile_runs(
+            trk, felt, p, rows, const, grid, system, hold, channels, inputs, lead_in, x0,
+            cargo, sloshing_model,
+        )  # fmt: skip
+    return Batch(trk, p, v_kmh, n_runs, system, stable, disc, exc, x0, profile)
+
+
+def _profile_runs(
+    trk, felt, p, rows, const, grid, system, hold, channels, inputs, lead_in, x0, cargo,
+    sloshing_model,
+):  # fmt: skip
+    """The :class:`~railslosh.simulation.profile.ProfileRuns` of a batch; the varying rows'
+    initial states written into ``x0``."""
+    from railslosh.simulation import profile as sp
+
+    n = system.n_runs
+    idx = np.flatnonzero(~const)
+    running_time = np.empty(n)
+    running_time[const] = (trk.n_stations - 1) * trk.ds / rows[const, 0]
+    pexc = None
+    if idx.size:
+        running_time[idx] = grid.running_time
+        p_v = {k: np.asarray(a)[idx] for k, a in p.items()}
+        pexc = excitation.build_profile(felt, p_v, channels, inputs)
+        if pexc.feed_terms is not None:  # the force per rad/s^2 of psi'' (its feedthrough)
+            s_psi = dynamics.build_system(
+                p_v, cargo, sloshing_model, ("lateral_acceleration", "track_roll_acceleration")
+            )
+            pexc = replace(pexc, feed_gain=np.ascontiguousarray(s_psi.Dz[:, 0, 1]))
+        x0[idx] = sp.initial_state(
+            sp.take(system, idx, n), hold, felt, p_v, rows[idx, 0], pexc, grid, channels,
+            inputs, lead_in, trk.ds,
+        )  # fmt: skip
+    return sp.ProfileRuns(rows, ~const, idx, grid, pexc, running_time)

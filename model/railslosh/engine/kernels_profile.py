@@ -1,0 +1,287 @@
+"""Compiled (numba) kernel of :func:`railslosh.engine.profile.stream_profile`: the streaming
+recursion at a variable speed profile, on each run's own uniform time grid.
+
+Per-run signals break the shared-signal structure of :mod:`railslosh.engine.kernels` (all
+lanes at one station): here every lane of a block is at its own station s_i(t_k).  Layout:
+runs in blocks of ``BLOCK`` lanes, time steps the outer loop, lanes the inner loops, blocks in
+parallel (``prange``, one block at a time).  Per step, four lane loops:
+
+1. the kinematics (interval index, s, v, v' in closed form from the profile: nothing of
+   N x steps is stored) and the signals at s (gathers: each lane reads its own station);
+2. the inputs sum_c (T0 + T1 v + T2 v^2 + T3 v') s_c, the force, extremes and the state
+   update in observer form (the operations of the numpy reference, in its order);
+3. the two powers max(F, 0)^n, max(W - F, 0)^n (the engine's branch-free power,
+   :func:`railslosh.engine.kernels._pow`, vectorised);
+4. the previous sample's stretch of track split between its (at most two) station cells and
+   added to their bins in the thread's scratch (a scatter), summed into the segments at the
+   block's end (:func:`railslosh.engine.kernels._reduce`).
+
+numba's cache keys on this file only: ``DEPENDS`` is the hash of the files it inlines
+(``INLINES``, :mod:`railslosh.engine.sources`).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from railslosh.engine.kernels import _pow, _reduce, check_targets, zeros_faulted
+from railslosh.engine.llvm import _prefer_wide_vectors
+from railslosh.engine.sources import cache_ok, digest
+
+INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "isa.py")
+DEPENDS = "4bb64f604981167f"
+_CACHE = cache_ok(__name__, INLINES, DEPENDS)
+BLOCK = 64
+B = BLOCK
+
+
+def depends() -> str:
+    """sha256 of the sources the kernel inlines (``INLINES``)."""
+    return digest(INLINES)
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _add(bins, l, bos, jc, w, pr, pl):  # noqa: E741 (lane)
+    b = bos[jc]
+    if b >= 0 and w > 0.0:
+        bins[l, 0, b] += w * pr
+        bins[l, 1, b] += w * pl
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _stretch(bins, l, bos, K, m_lo, m_hi, pr, pl):  # noqa: E741 (lane)
+    """Add w pr, w pl to the cells of [m_lo, m_hi] (station units, length <= 1)."""
+    j_lo = int(np.floor(m_lo + 0.5))
+    j_lo = 0 if j_lo < 0 else j_lo
+    j_lo = K - 1 if j_lo > K - 1 else j_lo
+    edge = j_lo + 0.5
+    w_lo = (m_hi if m_hi < edge else edge) - m_lo
+    w_hi = m_hi - edge
+    _add(bins, l, bos, j_lo, w_lo, pr, pl)
+    if w_hi > 0.0 and j_lo + 1 < K:
+        _add(bins, l, bos, j_lo + 1, w_hi, pr, pl)
+
+
+@numba.njit(error_model="numpy")
+def _kink(y, l, r, J, theta, speed, ds, sig, mode, T, Rc):  # noqa: E741 (lane)
+    """y[:, l] += R(theta) du: the kink correction of a crossing of station J at the fraction
+    theta of the step (:func:`railslosh.engine.profile.kink_correction`, its operations)."""
+    K = sig.shape[1]
+    m = T.shape[1]
+    ns = y.shape[0]
+    J = K - 1 if J > K - 1 else J
+    Jm = J - 1 if J >= 1 else 0
+    Jp = J + 1 if J + 1 < K else K - 1
+    v = speed[r, J]
+    a_lo = (v * v - speed[r, J - 1] ** 2) / (2.0 * ds)
+    a_hi = (speed[r, Jp] ** 2 - v * v) / (2.0 * ds)
+    theta = 0.0 if theta < 0.0 else theta
+    theta = 1.0 if theta > 1.0 else theta
+    x2 = 2.0 * (2.0 * theta - 1.0)
+    v2 = v * v
+    for q in range(m):
+        du = 0.0
+        for c in range(sig.shape[0]):
+            if mode[c] != 0:
+                continue
+            sJ = sig[c, J]
+            d_lo = (sJ - sig[c, Jm]) / ds
+            d_hi = (sig[c, Jp] - sJ) / ds
+            base = T[0, q, c, r] + T[1, q, c, r] * v + T[2, q, c, r] * v2
+            g_lo = base + T[3, q, c, r] * a_lo
+            g_hi = base + T[3, q, c, r] * a_hi
+            dg = (T[1, q, c, r] + 2.0 * v * T[2, q, c, r]) * (a_hi - a_lo)
+            du = du + (dg * sJ + v * (g_hi * d_hi - g_lo * d_lo))
+        if du == 0.0:
+            continue
+        for i in range(ns):
+            b1 = 0.0
+            b2 = 0.0
+            for k in range(Rc.shape[0] - 1, 0, -1):
+                b1, b2 = x2 * b1 - b2 + Rc[k, i, q, r], b1
+            y[i, l] += (0.5 * x2 * b1 - b2 + Rc[0, i, q, r]) * du
+
+
+@numba.njit(error_model="numpy")
+def _block(
+    r0, nl, speed, ds, dt, nsteps, sig, mode, T, Rc, P, h, Dt, half, W, y0, e, ah, al, bos,
+    bins, mx, mn,
+):  # fmt: skip
+    _prefer_wide_vectors()
+    ns = y0.shape[0]
+    m = Dt.shape[0]
+    nsig = sig.shape[0]
+    K = sig.shape[1]
+    y = np.empty((ns, B))
+    j = np.zeros(B, dtype=np.int64)
+    ta = np.zeros(B)
+    tb = np.zeros(B)
+    s_cur = np.zeros(B)
+    s_prev = np.zeros(B)
+    s_pp = np.zeros(B)
+    vel = np.zeros(B)
+    acc = np.zeros(B)
+    val = np.zeros((nsig, B))
+    u = np.zeros((m, B))
+    fr = np.zeros(B)
+    pr = np.zeros(B)
+    pl = np.zeros(B)
+    kmax = 0
+    for l in range(nl):  # noqa: E741 (lane)
+        r = r0 + l
+        for i in range(ns):
+            y[i, l] = y0[i, r]
+        tb[l] = 2.0 * ds / (speed[r, 0] + speed[r, 1])
+        kmax = nsteps[r] if nsteps[r] > kmax else kmax
+    for k in range(kmax + 1):
+        # 1. kinematics and the signals at s(t_k)
+        for l in range(nl):  # noqa: E741 (lane)
+            r = r0 + l
+            if k > nsteps[r]:
+                continue
+            t = k * dt[r]
+            for _ in range(2):
+                if t > tb[l] and j[l] < K - 2:
+                    _kink(y, l, r, j[l] + 1, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
+                          mode, T, Rc)  # fmt: skip
+                    j[l] += 1
+                    ta[l] = tb[l]
+                    tb[l] = ta[l] + 2.0 * ds / (speed[r, j[l]] + speed[r, j[l] + 1])
+            jj = j[l]
+            va = speed[r, jj]
+            vb = speed[r, jj + 1]
+            a = (vb * vb - va * va) / (2.0 * ds)
+            tau = t - ta[l]
+            tau = 0.0 if tau < 0.0 else tau
+            dur = tb[l] - ta[l]
+            tau = dur if tau > dur else tau
+            v = va + a * tau
+            vel[l] = 0.0 if v < 0.0 else v
+            acc[l] = a
+            sg = jj + (va * tau + 0.5 * a * tau * tau) / ds
+            sg = jj + 1.0 if sg > jj + 1.0 else sg
+            s_pp[l] = s_prev[l]
+            s_prev[l] = s_cur[l]
+            s_cur[l] = sg
+            i0 = int(np.floor(sg))
+            i0 = K - 2 if i0 > K - 2 else i0
+            w = sg - i0
+            for c in range(nsig):
+                lo = sig[c, i0]
+                if mode[c] == 0:
+                    val[c, l] = lo + w * (sig[c, i0 + 1] - lo)
+                else:
+                    val[c, l] = lo
+        # 2. inputs, force, extremes, state update
+        for l in range(nl):  # noqa: E741 (lane)
+            r = r0 + l
+            if k > nsteps[r]:
+                continue
+            v = vel[l]
+            v2 = v * v
+            for q in range(m):
+                g = T[0, q, 0, r] + T[1, q, 0, r] * v + T[2, q, 0, r] * v2 + T[3, q, 0, r] * acc[l]
+                uq = g * val[0, l]
+                for c in range(1, nsig):
+                    g = (
+                        T[0, q, c, r]
+                        + T[1, q, c, r] * v
+                        + T[2, q, c, r] * v2
+                        + T[3, q, c, r] * acc[l]
+                    )
+                    uq = g * val[c, l] + uq
+                u[q, l] = uq
+            f = Dt[0, r] * u[0, l] + half[r]
+            for q in range(1, m):
+                f = Dt[q, r] * u[q, l] + f
+            f = f + y[0, l]
+            fr[l] = f
+            mx[r] = mx[r] if mx[r] > f else f
+            mn[r] = mn[r] if mn[r] < f else f
+            yn0 = 0.0
+            yn1 = 0.0
+            yn2 = 0.0
+            for i in range(ns):
+                a = h[i, 0, r] * u[0, l]
+                for q in range(1, m):
+                    a = h[i, q, r] * u[q, l] + a
+                top = i + 1 if i + 1 < ns - 1 else ns - 1
+                for jx in range(top, -1, -1):
+                    a = P[i, jx, r] * y[jx, l] + a
+                if i == 0:
+                    yn0 = a
+                elif i == 1:
+                    yn1 = a
+                elif i == 2:
+                    yn2 = a
+                else:  # the last row of 4 reads only y, no longer needed after it
+                    y[3, l] = a
+            y[0, l] = yn0
+            if ns > 1:
+                y[1, l] = yn1
+            if ns > 2:
+                y[2, l] = yn2
+        # 3. the previous sample's stretch (needs s(t_k)), then this sample's powers
+        for l in range(nl):  # noqa: E741 (lane)
+            r = r0 + l
+            if k >= 1 and k <= nsteps[r]:
+                m_lo = s_prev[l] - 0.5 if k == 1 else 0.5 * (s_pp[l] + s_prev[l])
+                _stretch(bins, l, bos, K, m_lo, 0.5 * (s_prev[l] + s_cur[l]), pr[l], pl[l])
+        for l in range(nl):  # noqa: E741 (lane)
+            r = r0 + l
+            x = fr[l]
+            xl = W[r] - x
+            pr[l] = _pow(x if x > 0.0 else 0.0, e[r], ah[r], al[r])
+            pl[l] = _pow(xl if xl > 0.0 else 0.0, e[r], ah[r], al[r])
+        # 4. a run's last sample: half a station beyond the end
+        for l in range(nl):  # noqa: E741 (lane)
+            r = r0 + l
+            if k == nsteps[r]:
+                m_lo = s_cur[l] - 0.5 if k == 0 else 0.5 * (s_prev[l] + s_cur[l])
+                _stretch(bins, l, bos, K, m_lo, s_cur[l] + 0.5, pr[l], pl[l])
+
+
+@numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
+def profile_blocks(
+    speed, ds, dt, nsteps, sig, mode, T, Rc, P, h, Dt, half, W, y0, e, ah, al, bos, tgt,
+    scratch, res, mx, mn,
+):  # fmt: skip
+    """All runs, blocks of B in parallel: res (N, 2, n_out) += the blocks' bins summed into
+    their targets; mx, mn (N,) the extremes of the right force."""
+    n = speed.shape[0]
+    nblk = (n + B - 1) // B
+    for ib in numba.prange(nblk):
+        t = numba.get_thread_id()
+        r0 = ib * B
+        nl = n - r0 if n - r0 < B else B
+        _block(
+            r0, nl, speed, ds, dt, nsteps, sig, mode, T, Rc, P, h, Dt, half, W, y0, e, ah, al,
+            bos, scratch[t], mx, mn,
+        )  # fmt: skip
+        _reduce(scratch[t], tgt, res, r0)
+
+
+def stream(co, pexc, g, bin_of_step, n_bins, targets=None, n_out=None):
+    """(sums of w max(F, 0)^n into the targets (unscaled), fmax, fmin (N, 2)) for the
+    coefficients ``co`` of :func:`railslosh.engine.profile.coefficients`."""
+    tgt, n_out = check_targets(targets, n_bins, n_out)
+    n = co["y0"].shape[1]
+    mx = np.full(n, -np.inf)
+    mn = np.full(n, np.inf)
+    scratch = np.zeros((numba.get_num_threads(), B, 2, n_bins))
+    res = zeros_faulted((n, 2, int(n_out)))
+    c = np.ascontiguousarray
+    old = numba.set_parallel_chunksize(1)
+    try:
+        profile_blocks(
+            c(g.speed), float(g.ds), c(g.dt), c(g.n_steps, dtype=np.int64),
+            c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), c(co["terms"]),
+            c(co["kink"]), c(co["P"]), c(co["h"]), c(co["Dt"]), c(co["half"]), c(co["W"]), c(co["y0"]),
+            c(co["n"]), c(co["ah"]), c(co["al"]), c(bin_of_step, dtype=np.int64), tgt, scratch,
+            res, mx, mn,
+        )  # fmt: skip
+    finally:
+        numba.set_parallel_chunksize(old)
+    W = co["W"]
+    return res, np.stack([mx, W - mn], axis=1), np.stack([mn, W - mx], axis=1)
