@@ -17,13 +17,12 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
-
 from railslosh.damage.layout import axle_layout
 from railslosh.damage.segments import SegmentPlan
 from railslosh.simulation import profile as sp
 from railslosh.simulation.setup import prepare_batch
 from railslosh.track.geometry import track_from_arrays
+from scipy.integrate import solve_ivp
 
 G = 9.80665
 # Table 1 (docs/model.md), half fill, the paper's pendulum
@@ -34,7 +33,7 @@ m_B, I_p, r, V, rho, fill, C_liq = 8000.0, 5000.0, 1.54, 113.55, 780.0, 0.5, 300
 K_th = 4 * k_s * (SW / 2) ** 2
 C_th = 4 * c_s * (SW / 2) ** 2
 m = rho * V * fill
-l = 4 * r / (3 * math.pi)  # r_d at half fill
+l = 4 * r / (3 * math.pi)  # noqa: E741 (the pendulum length l of docs/model.md, r_d at half fill)
 h_c, h_a, H = c + L_OC, c + L, c + L - l
 W = (m_B + m) * G
 I_cg = I_p - m_B * L_OC**2

@@ -25,13 +25,13 @@ from railslosh import dynamics
 from railslosh.constants import KMH
 from railslosh.damage.layout import LAYOUTS, AxleLayout, axle_layout, check_exponent
 from railslosh.damage.segments import SegmentPlan
-from railslosh.engine.stream import stream
 from railslosh.errors import ParameterError
 from railslosh.quantities import outputs
 from railslosh.quantities.inputs import RUN_QUANTITIES
 from railslosh.simulation.lead_in import DEFAULT_LEAD_IN
+from railslosh.simulation.profile import stream_batch
 from railslosh.simulation.response import run_coords
-from railslosh.simulation.setup import as_track, prepare_batch
+from railslosh.simulation.setup import as_track, check_speed_arguments, prepare_batch
 
 log = logging.getLogger(__name__)
 
@@ -254,11 +254,23 @@ class _LazyMeasures(Mapping):
         return len(self._names)
 
 
+def _speeds(bt) -> np.ndarray:
+    """The runs' speeds for the measures: (N,) m/s at constant speed, (N, K) at the stations
+    with a speed profile (a constant row as its constant-speed run has it)."""
+    v = bt.v_kmh * KMH
+    if bt.profile is None or bt.profile.idx.size == 0:
+        return v
+    out = np.array(bt.profile.speed, dtype=float)
+    ci = bt.profile.constant_idx
+    out[ci] = np.asarray(v)[ci, None]
+    return out
+
+
 def stream_measures(
     track,
     params,
     *,
-    speed_kmh,
+    speed_kmh=None,
     exponent,
     cargo="sloshing",
     layout: AxleLayout,
@@ -271,15 +283,21 @@ def stream_measures(
     lazy: bool = False,
     cant_roll: bool = True,
     channels=(),
+    speed_profile=None,
+    batch_out: list | None = None,
 ):
     """Streaming simulation + damage for one cargo:
     (measures dict, stable (N,), plan, p, v_kmh, n_runs).
 
-    ``lazy``: the measures as a mapping that computes each on first access."""
+    ``lazy``: the measures as a mapping that computes each on first access.
+    ``speed_profile`` (m/s at the stations) instead of ``speed_kmh``: see
+    :func:`railslosh.simulation.setup.prepare_batch`; ``v_kmh`` is then each run's mean
+    speed.  ``batch_out``, a list, receives the batch."""
     bt = prepare_batch(
         track,
         params,
         speed_kmh=speed_kmh,
+        speed_profile=speed_profile,
         cargo=cargo,
         sloshing_model=sloshing_model,
         hold=hold,
@@ -291,11 +309,10 @@ def stream_measures(
     trk, system, stable = bt.track, bt.system, bt.stable
     e = np.broadcast_to(check_exponent(exponent), (system.n_runs,)).astype(float)
     plan = _plan(int(trk.curvature.size), float(trk.ds), layout, float(segment_length))
-    seg, fmax, fmin = stream(
-        system,
-        bt.disc,
-        bt.x0,
-        bt.excitation,
+    if batch_out is not None:
+        batch_out.append(bt)
+    seg, fmax, fmin = stream_batch(
+        bt,
         e,
         1.0 / layout.n_wheels,
         plan.bin_of_step,
@@ -316,7 +333,7 @@ def stream_measures(
         static_gain=dynamics.static_gain(system),
         unloading_limit=unloading_limit,
         track=trk,
-        speed=bt.v_kmh * KMH,
+        speed=_speeds(bt),
     )
     if lazy:
         return _LazyMeasures(ctx, stable), stable, plan, bt.p, bt.v_kmh, bt.n_runs
@@ -329,7 +346,8 @@ def damage_batch(
     track,
     params=None,
     *,
-    speed_kmh,
+    speed_kmh=None,
+    speed_profile=None,
     exponent,
     layout: str | AxleLayout = "paper",
     cars: int = 1,
@@ -347,13 +365,18 @@ def damage_batch(
     """Streaming damage study of N runs: measures of the sloshing cargo, and
     ``sloshing_effect_<ref>`` and ``peak_increment_<ref>`` (percent) against each
     reference cargo in ``references``.  ``channels``: excitation channels added to the
-    track's own (:func:`railslosh.simulation.setup.prepare_batch`'s ``extra_channels``)."""
+    track's own (:func:`railslosh.simulation.setup.prepare_batch`'s ``extra_channels``).
+    ``speed_profile`` (m/s at the stations, (N, K) or (K,)) instead of ``speed_kmh``: each
+    run at its speed profile (docs/model.md, "Variable speed"); ``speed_kmh`` in the result
+    is then the run's mean speed, with ``running_time`` and ``peak_speed_kmh``."""
+    check_speed_arguments(speed_kmh, speed_profile)
     lay = layout if isinstance(layout, AxleLayout) else axle_layout(layout, cars=cars)
     for ref in references:
         if ref not in REFERENCES:
             raise ParameterError(f"reference '{ref}' is not one of: {', '.join(REFERENCES)}")
     kw = dict(
         speed_kmh=speed_kmh,
+        speed_profile=speed_profile,
         exponent=exponent,
         layout=lay,
         segment_length=segment_length,
@@ -367,7 +390,10 @@ def damage_batch(
     )
     trk = as_track(track)
     t0 = time.perf_counter()
-    meas, stable, plan, p, v_kmh, n_runs = stream_measures(trk, params, cargo="sloshing", **kw)
+    held = []
+    meas, stable, plan, p, v_kmh, n_runs = stream_measures(
+        trk, params, cargo="sloshing", batch_out=held, **kw
+    )
     n = int(np.size(v_kmh))
     log.info(
         "%d runs x %d stations, the sloshing cargo in %.1f s; its %d reference cargoes next",
@@ -392,7 +418,8 @@ def damage_batch(
     if not profile:
         meas.pop("damage_profile")
     out = _to_dataset({**meas, **extra}, plan, batched)
-    more = run_coords(p, v_kmh, n_runs)  # added in one merge (one per variable costs ~1 ms each)
+    # added in one merge (one per variable costs ~1 ms each)
+    more = run_coords(p, v_kmh, n_runs, held[0].profile)
     more["damage_exponent"] = xr.Variable(
         ("run",) if batched else (),
         np.broadcast_to(exponent, (len(stable),)) if batched else float(np.asarray(exponent)),

@@ -277,8 +277,9 @@ def stream(co, pexc, g, bin_of_step, n_bins, targets=None, n_out=None):
         profile_blocks(
             c(g.speed), float(g.ds), c(g.dt), c(g.n_steps, dtype=np.int64),
             c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), c(co["terms"]),
-            c(co["kink"]), c(co["P"]), c(co["h"]), c(co["Dt"]), c(co["half"]), c(co["W"]), c(co["y0"]),
-            c(co["n"]), c(co["ah"]), c(co["al"]), c(bin_of_step, dtype=np.int64), tgt, scratch,
+            c(co["kink"]), c(co["P"]), c(co["h"]), c(co["Dt"]), c(co["half"]), c(co["W"]),
+            c(co["y0"]), c(co["n"]), c(co["ah"]), c(co["al"]), c(bin_of_step, dtype=np.int64),
+            tgt, scratch,
             res, mx, mn,
         )  # fmt: skip
     finally:

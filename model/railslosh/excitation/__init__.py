@@ -194,7 +194,9 @@ def build_profile(track, p: dict[str, np.ndarray], channels=DEFAULT_CHANNELS, in
         sig.update(ch.profile_signals(track))  # (the same name: the same signal)
         for key, cs in ch.speed_terms(p).items():
             cs = [np.broadcast_to(np.asarray(c, dtype=float), (n,)) for c in cs]
-            terms[key] = [a + b for a, b in zip(terms[key], cs, strict=True)] if key in terms else cs
+            if key in terms:
+                cs = [a + b for a, b in zip(terms[key], cs, strict=True)]
+            terms[key] = cs
     names = tuple(sig)
     T = np.zeros((4, len(inputs), len(names), n))
     F = np.zeros((4, len(names), n))

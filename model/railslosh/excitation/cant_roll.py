@@ -58,6 +58,7 @@ def gains(p: dict[str, np.ndarray], v: np.ndarray) -> dict[tuple[str, str], np.n
         ("track_roll_rate", "cant_slope"): v / e,
     }
 
+
 def interval_slope(values, ds: float) -> np.ndarray:
     """The slope of a signal linear between stations on each interval [s_j, s_j+1] (the exact
     derivative there), at index j; the last value repeats the last interval's."""

@@ -262,6 +262,7 @@ def irregularity_for(track: Track, source, *, offsets=None) -> Irregularity:
         f"irregularity {source!r}: expected a spectrum spec, a CSV path or an Irregularity"
     )
 
+
 def profile_signals(track) -> dict[str, tuple[np.ndarray, str]]:
     """At variable speed also the slopes of cross-level and alignment (the v' terms of
     psi'' = (v^2 c'' + v' c') / e and of the alignment's v^2 y'' + v' y'): central differences

@@ -48,6 +48,7 @@ def gains(p: dict[str, np.ndarray], v: np.ndarray) -> dict[tuple[str, str], np.n
         ("lateral_acceleration", "alignment_d2"): v**2 * s,
     }
 
+
 def profile_signals(track) -> dict[str, tuple[np.ndarray, str]]:
     """At variable speed: c linear, its slope on the interval (exact for c linear between
     stations; psi' enters the outputs only), y'' linear, and the alignment's slope y' (central

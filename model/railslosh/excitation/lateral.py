@@ -37,6 +37,7 @@ def gains(p: dict[str, np.ndarray], v: np.ndarray) -> dict[tuple[str, str], np.n
         ("lateral_acceleration", "cant"): -(GRAVITY / p["contact_arm"]),
     }
 
+
 def profile_signals(track) -> dict[str, tuple[np.ndarray, str]]:
     """The signals at variable speed (:func:`railslosh.excitation.build_profile`): both linear
     between stations."""

@@ -40,8 +40,8 @@ class MeasureContext:
     fmin_station: np.ndarray | None = None  # (N, 2) station of the minimum force, m
     static_gain: np.ndarray | None = None  # (N,) quasi-static dF_right / da, N per m/s^2
     unloading_limit: float = UNLOADING_LIMIT
-    #: the track's curvature and cant (K,) and the runs' speeds (N,) m/s, for the cant
-    #: deficiency and excess (None: those measures are NaN)
+    #: the track's curvature and cant (K,) and the runs' speeds, (N,) m/s or (N, K) at the
+    #: stations (a speed profile), for the cant deficiency and excess (None: those are NaN)
     curvature: np.ndarray | None = None
     cant: np.ndarray | None = None
     speed: np.ndarray | None = None
@@ -66,8 +66,13 @@ class MeasureContext:
                 ),
                 nan,
             )
-        speed = np.broadcast_to(np.asarray(self.speed, dtype=float), (self.fmin.shape[0],))
-        return imbalance_statistics(self.curvature, self.cant, speed)
+        speed = np.asarray(self.speed, dtype=float)
+        n = self.fmin.shape[0]
+        if speed.ndim == 2:  # per station: a speed profile
+            return imbalance_statistics(
+                self.curvature, self.cant, np.broadcast_to(speed, (n, speed.shape[1]))
+            )
+        return imbalance_statistics(self.curvature, self.cant, np.broadcast_to(speed, (n,)))
 
     @cached_property
     def segment_sum(self) -> np.ndarray:

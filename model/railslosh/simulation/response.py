@@ -11,10 +11,11 @@ import numpy as np
 import xarray as xr
 
 from railslosh import dynamics
-from railslosh.engine.history import history
+from railslosh.constants import KMH
 from railslosh.errors import ParameterError
 from railslosh.memory import check_fits
 from railslosh.quantities.inputs import RUN_QUANTITIES
+from railslosh.simulation.profile import history_batch
 from railslosh.simulation.setup import as_track, prepare, prepare_batch
 from railslosh.vehicle.parameters import PARAMETERS
 
@@ -79,8 +80,10 @@ def _check_stable(stable, p, n_runs):
         )
 
 
-def run_coords(p: Mapping[str, np.ndarray], v_kmh: np.ndarray, n_runs) -> dict:
-    """Per-run parameter values as variables along ``run`` (or scalars)."""
+def run_coords(p: Mapping[str, np.ndarray], v_kmh: np.ndarray, n_runs, profile=None) -> dict:
+    """Per-run parameter values as variables along ``run`` (or scalars).  With a speed
+    ``profile`` (:class:`railslosh.simulation.profile.ProfileRuns`): ``speed_kmh`` is each
+    run's mean speed over the line, and ``running_time`` (s) and ``peak_speed_kmh`` are added."""
     out = {}
     for name, vals in p.items():
         spec = PARAMETERS[name]
@@ -91,11 +94,28 @@ def run_coords(p: Mapping[str, np.ndarray], v_kmh: np.ndarray, n_runs) -> dict:
             {"units": spec.unit, "long_name": spec.long_name},
         )
     speed = RUN_QUANTITIES["speed_kmh"]
+    dims = ("run",) if n_runs is not None else ()
+
+    def per_run(values):
+        return values if n_runs is not None else float(values[0])
+
+    long_name = speed.long_name
+    if profile is not None:
+        long_name = "mean running speed over the line (its length / running time)"
     out["speed_kmh"] = xr.Variable(
-        ("run",) if n_runs is not None else (),
-        v_kmh if n_runs is not None else float(v_kmh[0]),
-        {"units": speed.unit, "long_name": speed.long_name},
+        dims, per_run(v_kmh), {"units": speed.unit, "long_name": long_name}
     )
+    if profile is not None:
+        out["running_time"] = xr.Variable(
+            dims,
+            per_run(profile.running_time),
+            {"units": "s", "long_name": "running time over the line at the speed profile"},
+        )
+        out["peak_speed_kmh"] = xr.Variable(
+            dims,
+            per_run(profile.speed.max(axis=1) / KMH),
+            {"units": "km/h", "long_name": "highest speed of the run's speed profile"},
+        )
     return out
 
 
@@ -103,7 +123,8 @@ def simulate(
     track,
     params: Mapping | None = None,
     *,
-    speed_kmh,
+    speed_kmh=None,
+    speed_profile=None,
     cargo: str = "sloshing",
     sloshing_model: str = "paper",
     hold: str = "foh",
@@ -124,6 +145,12 @@ def simulate(
     and ``stable = False``.  ``cant_roll``: the cant rolls the car (default; False: the
     paper's assumption, docs/model.md "The cant rolls the car"); ``wheel_offsets`` (m, an
     axle layout's): the car rests on the mean cant under its wheels (default: at one point).
+
+    ``speed_profile`` instead of ``speed_kmh``: the speeds (m/s) at the track's stations,
+    (n_runs, n_stations) or (n_stations,), v^2 linear in s between stations (docs/model.md,
+    "Variable speed").  A varying run is solved on its own time grid and its outputs are
+    interpolated linearly in s to the stations; ``speed`` (m/s) is added along the stations,
+    ``running_time`` and ``peak_speed_kmh`` per run, and ``speed_kmh`` is the mean speed.
     """
     unknown = set(outputs) - set(ALL_OUTPUTS)
     if unknown:
@@ -135,6 +162,7 @@ def simulate(
         trk,
         params,
         speed_kmh=speed_kmh,
+        speed_profile=speed_profile,
         cargo=cargo,
         sloshing_model=sloshing_model,
         hold=hold,
@@ -143,14 +171,14 @@ def simulate(
     )
     p, v_kmh, n_runs, system, stable = bt.p, bt.v_kmh, bt.n_runs, bt.system, bt.stable
     _check_stable(stable, p, n_runs)
-    z = history(system, bt.disc, bt.x0, bt.excitation)
+    z, lateral = history_batch(bt)
     z[~stable] = np.nan
     data = {
         "force_right": z[:, 0],
         "force_left": system.total_weight[:, None] - z[:, 0],
         "roll": z[:, 1],
         "slosh": z[:, 2],
-        "lateral_acceleration": bt.excitation.series()[:, 0],
+        "lateral_acceleration": lateral,
     }
     dims = ("run", "station")
     sel = (lambda a: a) if n_runs is not None else (lambda a: a[0])
@@ -163,8 +191,18 @@ def simulate(
             )
         },
     )
-    for name, var in run_coords(p, v_kmh, n_runs).items():
+    for name, var in run_coords(p, v_kmh, n_runs, bt.profile).items():
         ds_out[name] = var
+    if bt.profile is not None:
+        ds_out["speed"] = xr.Variable(
+            dims,
+            sel(bt.profile.speed),
+            {"units": "m s-1", "long_name": "speed profile v(s) of the run (v^2 linear in s)"},
+        )
+        ds_out.attrs["speed_profile_outputs"] = (
+            "solved on each varying run's uniform time grid, interpolated linearly in s to the "
+            "stations (docs/engine.md, 'Variable speed')"
+        )
     ds_out["stable"] = xr.Variable(
         dims[:-1],
         sel(stable),

@@ -124,7 +124,7 @@ def _profile_speeds(trk, params, speed_profile):
         rows = np.broadcast_to(rows, (n_params, rows.shape[1]))
     rows = np.ascontiguousarray(rows, dtype=float)
     const = constant_rows(rows)
-    kmh = rows[:, 0] / KMH
+    kmh = rows[:, 0] * 3.6  # a constant row is the run at speed_kmh = 3.6 v
     if (~const).any():
         g = grid(rows[~const], trk.ds)
         kmh = kmh.copy()

@@ -129,9 +129,10 @@ def check_design_speed(value, where: str = "") -> float:
 
 
 def imbalance_statistics(curvature, cant, speed, *, block: int = 256) -> dict[str, np.ndarray]:
-    """Per run (speeds ``speed`` (N,) in m/s): ``cant_deficiency_max``, ``cant_excess_max``
-    (m, 0 where there is none) and ``cant_deficiency_share``, ``cant_excess_share`` (the
-    fraction of the stations above :data:`DEFICIENCY_LIMIT` / :data:`EXCESS_LIMIT`).
+    """Per run (speeds ``speed`` (N,) in m/s, or (N, K) at the stations of a speed profile):
+    ``cant_deficiency_max``, ``cant_excess_max`` (m, 0 where there is none) and
+    ``cant_deficiency_share``, ``cant_excess_share`` (the fraction of the stations above
+    :data:`DEFICIENCY_LIMIT` / :data:`EXCESS_LIMIT`).
 
     At a station, d = E v^2 |kappa| / g - sigma u with sigma the side of the curve (the sign
     of kappa, of u on a straight): deficiency max(d, 0), excess max(-d, 0)."""
@@ -141,9 +142,12 @@ def imbalance_statistics(curvature, cant, speed, *, block: int = 256) -> dict[st
     a = REFERENCE_DISTANCE * np.abs(k) / GRAVITY  # d = a v^2 - b
     b = sigma * u
     v = np.atleast_1d(np.asarray(speed, dtype=float))
-    out = {n: np.empty(v.size) for n in _NAMES}
-    for r0 in range(0, v.size, block):
-        d = a[None, :] * v[r0 : r0 + block, None] ** 2 - b[None, :]
+    per_station = v.ndim == 2  # (N, K): the speed at each station (a speed profile)
+    n = v.shape[0]
+    out = {name: np.empty(n) for name in _NAMES}
+    for r0 in range(0, n, block):
+        vv = v[r0 : r0 + block] if per_station else v[r0 : r0 + block, None]
+        d = a[None, :] * vv**2 - b[None, :]
         out["cant_deficiency_max"][r0 : r0 + block] = np.maximum(d.max(axis=1), 0.0)
         out["cant_excess_max"][r0 : r0 + block] = np.maximum(-d.min(axis=1), 0.0)
         out["cant_deficiency_share"][r0 : r0 + block] = (d > DEFICIENCY_LIMIT).mean(axis=1)
