@@ -357,7 +357,14 @@ def main(argv=None):
         help="instruction set to compile the kernels for (native: the host's)",
     )
     ap.add_argument("--out", type=Path, default=None, help="default results/engine.json")
+    ap.add_argument(
+        "--profile-only",
+        action="store_true",
+        help="only the variable-speed engine beside the constant-speed one (~1-2 min)",
+    )
     args = ap.parse_args(argv)
+    if args.profile_only:
+        return profile_main(args)
     quick = args.quick
     if args.out is None:  # a smoke test does not overwrite the record
         args.out = QUICK_RESULTS if quick else RESULTS
@@ -760,6 +767,8 @@ def main(argv=None):
         "date": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "wall_s": wall,
     }
+    # the engine at variable speed beside the constant-speed one (issue 22)
+    result.update(profile_comparison(256 if quick else 2048, 3 if quick else 5))
     record = json.loads(args.out.read_text()) if args.out.exists() else {}
     by_isa = record.setdefault("by_isa", {})
     if "avx512" not in by_isa and record.get("cpu_has_avx512") and not quick:
@@ -783,6 +792,111 @@ def main(argv=None):
     os.replace(tmp, args.out)
     print(f"wrote {args.out.relative_to(ROOT) if args.out.is_relative_to(ROOT) else args.out}")
     return 0 if ok else 1
+
+
+def limits_profile(track, n_runs, seed=1, acceleration=0.3, braking=0.5):
+    """Speed profiles (N, K) m/s of a train leaving a stop at s = 0 on ``track`` with limit
+    steps (100, 80, 120, 70 km/h from 0, 25, 45, 75 % of the line), times a per-run speed
+    factor in [0.8, 1.05], shaped by traction and braking (a forward and a backward pass on
+    v^2, which is linear in s between stations)."""
+    rng = np.random.default_rng(seed)
+    s = track.station
+    frac = s / s[-1]
+    lim = np.select([frac < 0.25, frac < 0.45, frac < 0.75], [100.0, 80.0, 120.0], 70.0) * KMH
+    out = np.empty((n_runs, s.size))
+    ds = track.ds
+    for i, f in enumerate(rng.uniform(0.8, 1.05, n_runs)):
+        v2 = (f * lim) ** 2
+        v2[0] = 0.0
+        for k in range(1, s.size):
+            v2[k] = min(v2[k], v2[k - 1] + 2 * acceleration * ds)
+        for k in range(s.size - 2, -1, -1):
+            v2[k] = min(v2[k], v2[k + 1] + 2 * braking * ds)
+        out[i] = np.sqrt(v2)
+    return out
+
+
+def profile_comparison(n_runs, rounds, seed=0):
+    """The engine at variable speed (``engine_ns_per_sample_step_profile``) beside the
+    constant-speed engine on the same runs at their mean speeds, timed interleaved in one
+    process: main-line (8 km, ds 0.5 m, cant: 3 inputs), the sloshing cargo, paper layout."""
+    from railslosh.simulation import profile as sp
+
+    track = load_track(ROOT / "tracks" / "main-line.yaml", ds=0.5)
+    K = track.n_stations
+    params, _, expo = design(n_runs, seed)
+    prof = limits_profile(track, n_runs)
+    plan = SegmentPlan(K, track.ds, LAYOUT, SEGMENT)
+    t0 = time.perf_counter()
+    bp = prepare_batch(track, params, speed_profile=prof, cargo="sloshing")
+    setup_profile = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    bc = prepare_batch(track, params, speed_kmh=bp.v_kmh, cargo="sloshing")
+    setup_constant = time.perf_counter() - t0
+    args = (expo, 1.0, plan.bin_of_step, plan.n_bins)
+    kw = dict(backend="numba", targets=plan.bin_targets, n_out=plan.n_segments)
+    variants = {
+        "constant": lambda: sp.stream_batch(bc, *args, **kw),
+        "profile": lambda: sp.stream_batch(bp, *args, **kw),
+    }
+    for fn in variants.values():  # compile or load the cache
+        fn()
+    ts = interleaved(variants, rounds)
+    steps = float(np.sum(bp.profile.grid.n_steps + 1))
+    ratio = [p / c for p, c in zip(ts["profile"], ts["constant"], strict=True)]
+    ns = {k: 1e9 * np.array(v) / (n_runs * K) for k, v in ts.items()}
+    return {
+        "engine_ns_per_sample_step_profile": float(ns["profile"].min()),
+        "engine_ns_per_sample_step_profile_median": float(np.median(ns["profile"])),
+        "engine_ns_per_sample_step_profile_constant": float(ns["constant"].min()),
+        "engine_ns_per_sample_step_profile_constant_median": float(np.median(ns["constant"])),
+        "engine_ns_per_time_step_profile_median": float(np.median(ts["profile"]) * 1e9 / steps),
+        "profile_over_constant": float(np.median(ratio)),
+        "profile_case": (
+            f"main-line {track.length / 1000:g} km, ds {track.ds} m, {K} stations, {n_runs} runs "
+            f"(Table 1, fill_level and liquid_damping varied), sloshing cargo with the cant's roll "
+            f"({len(bp.excitation.inputs)} inputs), paper layout; profile: from a stop, limits "
+            "100/80/120/70 km/h times a speed factor in [0.8, 1.05], traction 0.3 and braking "
+            "0.5 m/s^2 (forward/backward pass); the constant-speed engine on the same runs at "
+            f"their mean speeds; {rounds} interleaved rounds (best and median); a sample-step "
+            "is one run x one station, a time step one run x one time sample of its grid "
+            f"(here {steps / (n_runs * K):.2f} time samples per station); target ratio <= 1.5"
+        ),
+        "profile_time_samples_per_station": steps / (n_runs * K),
+        "profile_setup_s": setup_profile,
+        "profile_setup_constant_s": setup_constant,
+    }
+
+
+def profile_main(args):
+    """``--profile-only``: the variable-speed measurement alone, merged into the record."""
+    import numba
+
+    isa, numba_cpu, _ = target()
+    n_runs = 256 if args.quick else 2048
+    rounds = 3 if args.quick else 5
+    t0 = time.perf_counter()
+    res = profile_comparison(n_runs, rounds)
+    res.update(
+        profile_cpu=cpu_model(),
+        profile_isa=isa,
+        profile_numba_cpu_name=numba_cpu,
+        profile_threads=numba.get_num_threads(),
+        profile_load_average=os.getloadavg()[0],
+        profile_date=_dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        profile_wall_s=time.perf_counter() - t0,
+    )
+    for k, v in res.items():
+        print(f"{k}: {v}")
+    out = QUICK_RESULTS if args.quick else (args.out or RESULTS)
+    record = json.loads(out.read_text()) if out.exists() else {}
+    record.update(res)
+    record.setdefault("by_isa", {}).setdefault(isa, {}).update(res)
+    tmp = out.with_suffix(out.suffix + ".tmp")
+    tmp.write_text(json.dumps(record, indent=2) + "\n")
+    os.replace(tmp, out)
+    print(f"wrote {out}")
+    return 0
 
 
 def issue26_targets(ratios, speedup, chunk_s, stages):

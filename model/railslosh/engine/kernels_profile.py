@@ -27,10 +27,11 @@ import numpy as np
 
 from railslosh.engine.kernels import _pow, _reduce, check_targets, zeros_faulted
 from railslosh.engine.llvm import _prefer_wide_vectors
+from railslosh.engine.profile_constants import KINK_TOL
 from railslosh.engine.sources import cache_ok, digest
 
-INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "isa.py")
-DEPENDS = "4bb64f604981167f"
+INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "isa.py", "profile_constants.py")
+DEPENDS = "48985e45fb20f58b"
 _CACHE = cache_ok(__name__, INLINES, DEPENDS)
 BLOCK = 64
 B = BLOCK
@@ -64,11 +65,11 @@ def _stretch(bins, l, bos, K, m_lo, m_hi, pr, pl):  # noqa: E741 (lane)
 
 
 @numba.njit(error_model="numpy")
-def _kink(y, l, r, J, theta, speed, ds, sig, mode, T, Rc):  # noqa: E741 (lane)
-    """y[:, l] += R(theta) du: the kink correction of a crossing of station J at the fraction
-    theta of the step (:func:`railslosh.engine.profile.kink_correction`, its operations)."""
+def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc):  # noqa: E741
+    """y[:, l] += R(theta) du: the kink correction of lane l's crossing of station J at the
+    fraction theta of the step (:func:`railslosh.engine.profile.kink_correction`, its
+    operations), where a signal has a kink at J or the acceleration changes."""
     K = sig.shape[1]
-    m = T.shape[1]
     ns = y.shape[0]
     J = K - 1 if J > K - 1 else J
     Jm = J - 1 if J >= 1 else 0
@@ -76,37 +77,47 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, T, Rc):  # noqa: E741 (lane)
     v = speed[r, J]
     a_lo = (v * v - speed[r, J - 1] ** 2) / (2.0 * ds)
     a_hi = (speed[r, Jp] ** 2 - v * v) / (2.0 * ds)
+    da = a_hi - a_lo
+    if not kinked[J] and not abs(da) > KINK_TOL * (abs(a_lo) + abs(a_hi)):
+        return
     theta = 0.0 if theta < 0.0 else theta
     theta = 1.0 if theta > 1.0 else theta
     x2 = 2.0 * (2.0 * theta - 1.0)
-    v2 = v * v
+    m = Rc.shape[2]
+    du = np.zeros(m)
+    for e in range(tq.shape[0]):
+        c = tc[e]
+        if mode[c] != 0:
+            continue
+        p = tp[e]
+        sJ = sig[c, J]
+        d_lo = (sJ - sig[c, Jm]) / ds
+        d_hi = (sig[c, Jp] - sJ) / ds
+        if p == 0:
+            jw, wl, wh = 0.0, 1.0, 1.0
+        elif p == 1:
+            jw, wl, wh = da, v, v
+        elif p == 2:
+            jw, wl, wh = 2.0 * v * da, v * v, v * v
+        else:
+            jw, wl, wh = 0.0, a_lo, a_hi
+        q = tq[e]
+        du[q] = tval[e, r] * (jw * sJ + v * (wh * d_hi - wl * d_lo)) + du[q]
     for q in range(m):
-        du = 0.0
-        for c in range(sig.shape[0]):
-            if mode[c] != 0:
-                continue
-            sJ = sig[c, J]
-            d_lo = (sJ - sig[c, Jm]) / ds
-            d_hi = (sig[c, Jp] - sJ) / ds
-            base = T[0, q, c, r] + T[1, q, c, r] * v + T[2, q, c, r] * v2
-            g_lo = base + T[3, q, c, r] * a_lo
-            g_hi = base + T[3, q, c, r] * a_hi
-            dg = (T[1, q, c, r] + 2.0 * v * T[2, q, c, r]) * (a_hi - a_lo)
-            du = du + (dg * sJ + v * (g_hi * d_hi - g_lo * d_lo))
-        if du == 0.0:
+        if du[q] == 0.0:
             continue
         for i in range(ns):
             b1 = 0.0
             b2 = 0.0
             for k in range(Rc.shape[0] - 1, 0, -1):
                 b1, b2 = x2 * b1 - b2 + Rc[k, i, q, r], b1
-            y[i, l] += (0.5 * x2 * b1 - b2 + Rc[0, i, q, r]) * du
+            y[i, l] += (0.5 * x2 * b1 - b2 + Rc[0, i, q, r]) * du[q]
 
 
 @numba.njit(error_model="numpy")
 def _block(
-    r0, nl, speed, ds, dt, nsteps, sig, mode, T, Rc, P, h, Dt, half, W, y0, e, ah, al, bos,
-    bins, mx, mn,
+    r0, nl, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half, W,
+    y0, e, ah, al, bos, bins, mx, mn,
 ):  # fmt: skip
     _prefer_wide_vectors()
     ns = y0.shape[0]
@@ -143,8 +154,13 @@ def _block(
             t = k * dt[r]
             for _ in range(2):
                 if t > tb[l] and j[l] < K - 2:
-                    _kink(y, l, r, j[l] + 1, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
-                          mode, T, Rc)  # fmt: skip
+                    J = j[l] + 1  # (a call with arrays costs their reference counts:
+                    vJ = speed[r, J]  # only where the crossing has a kink)
+                    a_lo = vJ * vJ - speed[r, J - 1] ** 2
+                    a_hi = speed[r, J + 1] ** 2 - vJ * vJ
+                    if kinked[J] or abs(a_hi - a_lo) > KINK_TOL * (abs(a_lo) + abs(a_hi)):
+                        _kink(y, l, r, J, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
+                              mode, tq, tc, tp, tval, kinked, Rc)  # fmt: skip
                     j[l] += 1
                     ta[l] = tb[l]
                     tb[l] = ta[l] + 2.0 * ds / (speed[r, j[l]] + speed[r, j[l] + 1])
@@ -179,19 +195,12 @@ def _block(
             if k > nsteps[r]:
                 continue
             v = vel[l]
-            v2 = v * v
+            wts = (1.0, v, v * v, acc[l])
             for q in range(m):
-                g = T[0, q, 0, r] + T[1, q, 0, r] * v + T[2, q, 0, r] * v2 + T[3, q, 0, r] * acc[l]
-                uq = g * val[0, l]
-                for c in range(1, nsig):
-                    g = (
-                        T[0, q, c, r]
-                        + T[1, q, c, r] * v
-                        + T[2, q, c, r] * v2
-                        + T[3, q, c, r] * acc[l]
-                    )
-                    uq = g * val[c, l] + uq
-                u[q, l] = uq
+                u[q, l] = 0.0
+            for ie in range(tq.shape[0]):
+                q = tq[ie]
+                u[q, l] = (tval[ie, r] * wts[tp[ie]]) * val[tc[ie], l] + u[q, l]
             f = Dt[0, r] * u[0, l] + half[r]
             for q in range(1, m):
                 f = Dt[q, r] * u[q, l] + f
@@ -244,8 +253,8 @@ def _block(
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
 def profile_blocks(
-    speed, ds, dt, nsteps, sig, mode, T, Rc, P, h, Dt, half, W, y0, e, ah, al, bos, tgt,
-    scratch, res, mx, mn,
+    speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half, W, y0, e,
+    ah, al, bos, tgt, scratch, res, mx, mn,
 ):  # fmt: skip
     """All runs, blocks of B in parallel: res (N, 2, n_out) += the blocks' bins summed into
     their targets; mx, mn (N,) the extremes of the right force."""
@@ -256,8 +265,8 @@ def profile_blocks(
         r0 = ib * B
         nl = n - r0 if n - r0 < B else B
         _block(
-            r0, nl, speed, ds, dt, nsteps, sig, mode, T, Rc, P, h, Dt, half, W, y0, e, ah, al,
-            bos, scratch[t], mx, mn,
+            r0, nl, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt,
+            half, W, y0, e, ah, al, bos, scratch[t], mx, mn,
         )  # fmt: skip
         _reduce(scratch[t], tgt, res, r0)
 
@@ -276,8 +285,9 @@ def stream(co, pexc, g, bin_of_step, n_bins, targets=None, n_out=None):
     try:
         profile_blocks(
             c(g.speed), float(g.ds), c(g.dt), c(g.n_steps, dtype=np.int64),
-            c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), c(co["terms"]),
-            c(co["kink"]), c(co["P"]), c(co["h"]), c(co["Dt"]), c(co["half"]), c(co["W"]),
+            c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), co["t_q"], co["t_c"],
+            co["t_p"], c(co["t_val"]), c(co["kinked"]), c(co["kink"]), c(co["P"]), c(co["h"]),
+            c(co["Dt"]), c(co["half"]), c(co["W"]),
             c(co["y0"]), c(co["n"]), c(co["ah"]), c(co["al"]), c(bin_of_step, dtype=np.int64),
             tgt, scratch,
             res, mx, mn,

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from railslosh.engine.profile_constants import KINK_TOL
 from railslosh.errors import ParameterError
 
 
@@ -206,42 +207,65 @@ def chebyshev(c: np.ndarray, theta: np.ndarray) -> np.ndarray:
     return 0.5 * x2 * b1 - b2 + c[0]
 
 
-def rate_jumps(pexc, J, v, a_lo, a_hi, ds) -> np.ndarray:
-    """The jumps (m, N) of du/dt of the inputs where the car crosses station J (N,) at speed
-    v, its acceleration going from a_lo to a_hi: the kinks of the linear signals (their
-    slope) and of the speed terms (v' steps).  Signals read by interval (slopes) feed
-    output-only inputs (psi'), whose kinks the state does not see."""
-    S, T = pexc.signals, pexc.terms
+def kinked_stations(pexc, ds) -> np.ndarray:
+    """(K,) bool: the stations where a linear signal that drives an input has a kink."""
+    S = pexc.signals
     K = S.shape[1]
-    Jm, Jp = np.maximum(J - 1, 0), np.minimum(J + 1, K - 1)
-    lin = (pexc.mode == 0)[:, None]
-    sJ = S[:, J]
-    d_lo = np.where(lin, (sJ - S[:, Jm]) / ds, 0.0)  # (nsig, N)
-    d_hi = np.where(lin, (S[:, Jp] - sJ) / ds, 0.0)
-    sJ = np.where(lin, sJ, 0.0)
-    v2 = v * v
-    base = T[0] + T[1] * v + T[2] * v2
-    g_lo = base + T[3] * a_lo
-    g_hi = base + T[3] * a_hi
-    dg = (T[1] + 2.0 * v * T[2]) * (a_hi - a_lo)  # (m, nsig, N)
-    out = dg[:, 0] * sJ[0] + v * (g_hi[:, 0] * d_hi[0] - g_lo[:, 0] * d_lo[0])
-    for c in range(1, S.shape[0]):
-        out = out + (dg[:, c] * sJ[c] + v * (g_hi[:, c] * d_hi[c] - g_lo[:, c] * d_lo[c]))
+    out = np.zeros(K, dtype=bool)
+    used = np.unique(pexc.entries()[1])
+    for c in used:
+        if pexc.mode[c] != 0:
+            continue
+        d = np.diff(S[c]) / ds
+        jump = np.abs(np.diff(d))
+        out[1:-1] |= jump > KINK_TOL * max(np.abs(d).max(), 1e-300)
     return out
 
 
-def kink_correction(kin, pexc, Rc, rows=None) -> np.ndarray | None:
+def accel_changes(a_lo, a_hi):
+    return np.abs(a_hi - a_lo) > KINK_TOL * (np.abs(a_lo) + np.abs(a_hi))
+
+
+def rate_jumps(pexc, J, v, a_lo, a_hi, ds) -> np.ndarray:
+    """The jumps (m, N) of du/dt of the inputs where the car crosses station J (N,) at speed
+    v, its acceleration going from a_lo to a_hi: the kinks of the linear signals (their
+    slope) and of the speed terms v, v^2 (v' steps; a v' term itself steps, which is not a
+    kink: left out).  Signals read by interval (slopes) feed output-only inputs (psi'),
+    whose kinks the state does not see."""
+    S = pexc.signals
+    K = S.shape[1]
+    Jm, Jp = np.maximum(J - 1, 0), np.minimum(J + 1, K - 1)
+    da = a_hi - a_lo
+    jump_w = (0.0, da, 2.0 * v * da, 0.0)
+    w_lo = (1.0, v, v * v, a_lo)
+    w_hi = (1.0, v, v * v, a_hi)
+    out = np.zeros((pexc.terms.shape[1], np.size(v)))
+    for q, c, p, tv in zip(*pexc.entries(), strict=True):
+        if pexc.mode[c] != 0:
+            continue
+        sJ = S[c, J]
+        d_lo = (sJ - S[c, Jm]) / ds
+        d_hi = (S[c, Jp] - sJ) / ds
+        out[q] = tv * (jump_w[p] * sJ + v * (w_hi[p] * d_hi - w_lo[p] * d_lo)) + out[q]
+    return out
+
+
+def kink_correction(kin, pexc, Rc, kinked) -> np.ndarray | None:
     """The correction (n, N) of the state at t_k for the crossings of the last step of
-    ``kin`` (None if none)."""
+    ``kin`` (None if none) at the ``kinked`` stations (K,) or where the acceleration
+    changes."""
     g = kin.g
     v, r = g.speed, kin.r
     K = v.shape[1]
     out = None
     for mask, theta, J in kin.crossings:
         Jc = np.minimum(J, K - 1)
-        a_lo = (v[r, Jc] ** 2 - v[r, Jc - 1] ** 2) / (2.0 * g.ds)
+        a_lo = (v[r, Jc] * v[r, Jc] - v[r, Jc - 1] ** 2) / (2.0 * g.ds)
         Jn = np.minimum(Jc + 1, K - 1)
-        a_hi = (v[r, Jn] ** 2 - v[r, Jc] ** 2) / (2.0 * g.ds)
+        a_hi = (v[r, Jn] ** 2 - v[r, Jc] * v[r, Jc]) / (2.0 * g.ds)
+        mask = mask & (kinked[Jc] | accel_changes(a_lo, a_hi))
+        if not mask.any():
+            continue
         du = rate_jumps(pexc, Jc, v[r, Jc], a_lo, a_hi, g.ds)  # (m, N)
         R = chebyshev(Rc, np.clip(theta, 0.0, 1.0))  # (n, m, N)
         dx = np.einsum("imn,mn->in", R, du)
@@ -274,7 +298,10 @@ def coefficients(system, disc, x0, pexc, g: ProfileGrid, exponent, scale) -> dic
         co["h"] = np.concatenate([co["h"], np.zeros((co["h"].shape[0], 1, n))], axis=1)
         k = co["kink"]
         co["kink"] = np.concatenate([k, np.zeros((*k.shape[:2], 1, n))], axis=2)
-    co["terms"] = np.ascontiguousarray(extended(pexc).terms)
+    ext = extended(pexc)
+    co["terms"] = np.ascontiguousarray(ext.terms)
+    co["t_q"], co["t_c"], co["t_p"], co["t_val"] = ext.entries()
+    co["kinked"] = kinked_stations(ext, g.ds)
     co["kink"] = np.ascontiguousarray(co["kink"])
     return co
 
@@ -327,7 +354,7 @@ def _stream_numpy(co, pexc, g: ProfileGrid, bin_of_step, n_bins, keep=False):
         for k in range(S):
             live = k <= g.n_steps
             sigma, vel, acc = kin.at(k)
-            dy = kink_correction(kin, pexc, co["kink"])
+            dy = kink_correction(kin, pexc, co["kink"], co["kinked"])
             if dy is not None:
                 y = np.where(live, y + dy, y)
             if k >= 1:  # sample k - 1 now has its stretch of track
@@ -439,6 +466,7 @@ def history_profile(system, disc, x0, pexc, g: ProfileGrid) -> dict:
     a_col = pexc.inputs.index("lateral_acceleration")
     Rc = kink_coefficients(system.A, system.B, disc.dt, G1)
     ext = extended(pexc)  # with the feedthrough of psi'' as input m, where there is one
+    kinked = kinked_stations(pexc, g.ds)
     mi = system.n_inputs
     state = kin.at(0)
     u_next = ext.at(*state)
@@ -460,7 +488,7 @@ def history_profile(system, disc, x0, pexc, g: ProfileGrid) -> dict:
             state = kin.at(k + 1)
             u_next = ext.at(*state)
             xn = np.einsum("nij,nj->ni", Phi, x) + _times(G0, u) + _times(G1, u_next[:, :mi])
-            dx = kink_correction(kin, pexc, Rc)
+            dx = kink_correction(kin, pexc, Rc, kinked)
             if dx is not None:
                 xn = xn + dx.T
             x = np.where(live[:, None], xn, x)

@@ -150,21 +150,30 @@ class ProfileExcitation:
     #: its force per rad/s^2 (N,), set by the set-up from the system (Dz of psi'')
     feed_gain: np.ndarray | None = None
 
+    def entries(self):
+        """The non-zero speed terms (the same for every run): (input, signal, term) indices
+        (nnz,) each and their values (nnz, N), in (input, signal, term) order."""
+        nz = np.argwhere(np.any(self.terms != 0.0, axis=-1))  # (nnz, 3): term, input, signal
+        order = np.lexsort((nz[:, 0], nz[:, 2], nz[:, 1]))
+        p, q, c = nz[order].T
+        vals = np.ascontiguousarray(self.terms[p, q, c])
+        as_i = [np.ascontiguousarray(a, dtype=np.int64) for a in (q, c, p)]
+        return (*as_i, vals)
+
     def at(self, sigma: np.ndarray, v: np.ndarray, vdot: np.ndarray) -> np.ndarray:
         """Inputs (N, m) at fractional stations ``sigma`` (N,) with speeds ``v`` and
-        accelerations ``vdot`` (N,): the operations of the compiled kernel, in its order."""
+        accelerations ``vdot`` (N,): the operations of the compiled kernel, in its order
+        (the non-zero terms only, :meth:`entries`)."""
         K = self.signals.shape[1]
         j = np.minimum(np.floor(sigma).astype(np.int64), K - 2)
         w = sigma - j
         lo = self.signals[:, j]  # (nsig, N)
         hi = self.signals[:, j + 1]
         val = np.where(self.mode[:, None] == 0, lo + w * (hi - lo), lo)
-        T = self.terms
-        v2 = v * v
-        g = T[0] + T[1] * v + T[2] * v2 + T[3] * vdot  # (m, nsig, N)
-        u = g[:, 0] * val[0]
-        for c in range(1, val.shape[0]):
-            u = u + g[:, c] * val[c]
+        weights = (np.ones_like(v), v, v * v, vdot)
+        u = np.zeros((self.terms.shape[1], np.size(v)))
+        for q, c, p, tv in zip(*self.entries(), strict=True):
+            u[q] = (tv * weights[p]) * val[c] + u[q]
         return u.T
 
 
