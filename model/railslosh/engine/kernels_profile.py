@@ -135,6 +135,8 @@ def _block(
     acc = np.zeros(B)
     val = np.zeros((nsig, B))
     u = np.zeros((m, B))
+    wts = np.zeros((4, B))
+    yn = np.zeros((ns, B))
     fr = np.zeros(B)
     pr = np.zeros(B)
     pl = np.zeros(B)
@@ -189,48 +191,52 @@ def _block(
                     val[c, l] = lo + w * (sig[c, i0 + 1] - lo)
                 else:
                     val[c, l] = lo
-        # 2. inputs, force, extremes, state update
+        # 2. inputs, force, extremes, state update: lane loops innermost, contiguous and
+        # branch-free (vectorised); each lane's operations in the numpy reference's order.
+        # A lane past its run's end keeps computing (finite, unused) but not its extremes.
         for l in range(nl):  # noqa: E741 (lane)
-            r = r0 + l
-            if k > nsteps[r]:
-                continue
-            v = vel[l]
-            wts = (1.0, v, v * v, acc[l])
-            for q in range(m):
+            wts[0, l] = 1.0
+            wts[1, l] = vel[l]
+            wts[2, l] = vel[l] * vel[l]
+            wts[3, l] = acc[l]
+        for q in range(m):
+            for l in range(nl):  # noqa: E741 (lane)
                 u[q, l] = 0.0
-            for ie in range(tq.shape[0]):
-                q = tq[ie]
-                u[q, l] = (tval[ie, r] * wts[tp[ie]]) * val[tc[ie], l] + u[q, l]
-            f = Dt[0, r] * u[0, l] + half[r]
-            for q in range(1, m):
-                f = Dt[q, r] * u[q, l] + f
-            f = f + y[0, l]
+        for ie in range(tq.shape[0]):
+            q = tq[ie]
+            c = tc[ie]
+            p = tp[ie]
+            for l in range(nl):  # noqa: E741 (lane)
+                u[q, l] = (tval[ie, r0 + l] * wts[p, l]) * val[c, l] + u[q, l]
+        for l in range(nl):  # noqa: E741 (lane)
+            fr[l] = Dt[0, r0 + l] * u[0, l] + half[r0 + l]
+        for q in range(1, m):
+            for l in range(nl):  # noqa: E741 (lane)
+                fr[l] = Dt[q, r0 + l] * u[q, l] + fr[l]
+        for l in range(nl):  # noqa: E741 (lane)
+            f = fr[l] + y[0, l]
             fr[l] = f
-            mx[r] = mx[r] if mx[r] > f else f
-            mn[r] = mn[r] if mn[r] < f else f
-            yn0 = 0.0
-            yn1 = 0.0
-            yn2 = 0.0
-            for i in range(ns):
-                a = h[i, 0, r] * u[0, l]
-                for q in range(1, m):
-                    a = h[i, q, r] * u[q, l] + a
-                top = i + 1 if i + 1 < ns - 1 else ns - 1
-                for jx in range(top, -1, -1):
-                    a = P[i, jx, r] * y[jx, l] + a
-                if i == 0:
-                    yn0 = a
-                elif i == 1:
-                    yn1 = a
-                elif i == 2:
-                    yn2 = a
-                else:  # the last row of 4 reads only y, no longer needed after it
-                    y[3, l] = a
-            y[0, l] = yn0
-            if ns > 1:
-                y[1, l] = yn1
-            if ns > 2:
-                y[2, l] = yn2
+            r = r0 + l
+            ok = k <= nsteps[r]
+            a = mx[r]
+            b = mn[r]
+            na = a if a > f else f
+            nb = b if b < f else f
+            mx[r] = na if ok else a
+            mn[r] = nb if ok else b
+        for i in range(ns):
+            for l in range(nl):  # noqa: E741 (lane)
+                yn[i, l] = h[i, 0, r0 + l] * u[0, l]
+            for q in range(1, m):
+                for l in range(nl):  # noqa: E741 (lane)
+                    yn[i, l] = h[i, q, r0 + l] * u[q, l] + yn[i, l]
+            top = i + 1 if i + 1 < ns - 1 else ns - 1
+            for jx in range(top, -1, -1):
+                for l in range(nl):  # noqa: E741 (lane)
+                    yn[i, l] = P[i, jx, r0 + l] * y[jx, l] + yn[i, l]
+        for i in range(ns):
+            for l in range(nl):  # noqa: E741 (lane)
+                y[i, l] = yn[i, l]
         # 3. the previous sample's stretch (needs s(t_k)), then this sample's powers
         for l in range(nl):  # noqa: E741 (lane)
             r = r0 + l
