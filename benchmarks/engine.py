@@ -4,6 +4,8 @@
     .venv/bin/python benchmarks/engine.py --isa avx2    # the kernels built for AVX2 (haswell)
     .venv/bin/python benchmarks/engine.py --quick       # smaller sizes, a smoke test (written
                                                         # to results/engine-quick.json)
+    .venv/bin/python benchmarks/engine.py --profile-only  # ~2 min: the engine at variable
+                                  # speed beside the constant-speed one (issue 22), merged in
 
 ``--isa native`` (the default) compiles for the host CPU, ``--isa avx2`` for AVX2 + FMA
 (``NUMBA_CPU_NAME=haswell``, runs on any x86-64 machine with AVX2), ``--isa avx512`` for
