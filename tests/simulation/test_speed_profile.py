@@ -116,6 +116,44 @@ def test_numba_and_numpy_agree_at_variable_speed(trk):
         np.testing.assert_allclose(out["numba"][2][:, 0], np.nanmin(fr, axis=1), rtol=1e-10)
 
 
+def test_irregular_track_at_variable_speed(trk):
+    """An FRA class 4 irregularity on the canted track (the channels lateral, cant_roll and
+    irregularity_roll: 3 inputs): a constant profile is the constant-speed run, and the
+    backends agree at variable speed."""
+    from railslosh.damage.segments import SegmentPlan
+    from railslosh.excitation import irregular
+
+    lay = axle_layout("tank-car")
+    spec = {"spectrum": "fra", "class": 4, "band": [3, 150], "seed": 7}
+    rough = irregular.attach(trk, irregular.from_spectrum(trk, spec, offsets=lay.offsets))
+    kw = dict(exponent=3.5, layout="tank-car", references=("frozen",))
+    ref = damage_batch(rough, {}, speed_kmh=40.0, **kw)
+    got = damage_batch(rough, {}, speed_profile=np.full(trk.n_stations, 40.0 / 3.6), **kw)
+    for name in ref.data_vars:
+        assert same(got[name].values, ref[name].values), name
+
+    plan = SegmentPlan(trk.n_stations, trk.ds, lay, 10.0)
+    prof = np.stack([accelerating(trk, v0=0.0, a=0.5), accelerating(trk, v0=8.0, a=0.2)])
+    bt = prepare_batch(rough, {"fill_level": np.array([0.5, 0.7])}, speed_profile=prof,
+                       wheel_offsets=lay.offsets)  # fmt: skip
+    assert len(bt.profile.excitation.inputs) == 3
+    out = [
+        sp.stream_batch(
+            bt,
+            3.5,
+            0.25,
+            plan.bin_of_step,
+            plan.n_bins,
+            backend=be,
+            targets=plan.bin_targets,
+            n_out=plan.n_segments,
+        )  # fmt: skip
+        for be in ("numpy", "numba")
+    ]
+    for a, b in zip(*out, strict=True):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=0)
+
+
 def test_simulate_at_variable_speed_is_on_the_station_grid(trk):
     prof = accelerating(trk, v0=0.0, a=0.5)
     ds = simulate(trk, {}, speed_profile=prof)
@@ -169,3 +207,29 @@ def test_the_kernel_carries_the_hash_of_what_it_inlines():
     from railslosh.engine import kernels_profile
 
     assert kernels_profile.DEPENDS == kernels_profile.depends()
+
+
+@pytest.mark.parametrize("cargo", ["sloshing", "frozen"])
+def test_a_nearly_constant_profile_arrives_like_the_constant_run(cargo):
+    """A track that starts inside a canted curve on a cant ramp: a run whose speed changes by
+    1e-14 over the line (not a constant row: the profile engine) arrives through the lead-in
+    at its v_0 (its state shifted to the profile's input at t = 0) and gives the constant-speed
+    forces: one time step per station (n_steps = ceil(T v_max / ds (1 - 1e-12))), its samples
+    on the stations to rounding.  At the ramp ends (30 m, 90 m) the constant-speed force is
+    the mean of its two one-sided limits (psi' by the central difference), the profile's the
+    limit of the interval the sample is in: those two stations differ by half the step."""
+    knots = [0.0, 30.0, 90.0, 200.0]
+    trk = track_from_arrays(knots, [1 / 400, 1 / 400, 0.0, 0.0], [0.05, 0.05, 0.0, 0.0], ds=0.5)
+    v = 15.0
+    prof = v * (1.0 + 1e-14 * trk.station / trk.length)
+    assert not np.all(prof == prof[0])
+    ref = simulate(trk, {}, speed_kmh=v * 3.6, cargo=cargo)
+    got = simulate(trk, {}, speed_profile=prof, cargo=cargo)
+    F, Fr = got["force_right"].values, ref["force_right"].values
+    span = np.ptp(Fr)
+    bt = prepare_batch(trk, {}, speed_profile=prof, cargo=cargo)
+    assert bt.profile.grid.n_steps[0] == trk.n_stations - 1
+    assert abs(F[0] - Fr[0]) < 1e-9 * span  # the start: the same physical state
+    kinks = np.isin(trk.station, [30.0, 90.0])
+    assert np.max(np.abs(F - Fr)[~kinks]) < 1e-9 * span
+    assert np.max(np.abs(F - Fr)[kinks]) < 0.05 * span

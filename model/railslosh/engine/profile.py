@@ -105,7 +105,9 @@ def grid(speed: np.ndarray, ds: float) -> ProfileGrid:
     v = np.ascontiguousarray(np.atleast_2d(speed), dtype=float)
     dur = 2.0 * ds / (v[:, :-1] + v[:, 1:])
     T = np.cumsum(dur, axis=1)[:, -1]  # sequential, as the kernels accumulate it
-    n_steps = np.ceil(T * v.max(axis=1) / ds).astype(np.int64)
+    # (1 - 1e-12: a profile within rounding of constant keeps one step per station, its
+    # samples on the stations; a step may then exceed ds / v_max by 1e-12 of itself)
+    n_steps = np.ceil(T * v.max(axis=1) / ds * (1.0 - 1e-12)).astype(np.int64)
     n_steps = np.maximum(n_steps, 1)
     return ProfileGrid(v, float(ds), T, n_steps, T / n_steps)
 

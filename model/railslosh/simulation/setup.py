@@ -114,11 +114,18 @@ def _profile_speeds(trk, params, speed_profile):
     """(speed (N, K) m/s, speed_kmh for :func:`prepare`: a constant row's 3.6 v, a varying
     row's mean speed) of a checked profile."""
     from railslosh.engine.profile import check_profile, grid
+    from railslosh.memory import check_fits
     from railslosh.simulation.profile import constant_rows
 
     _, n_params = resolve(params)
     v = check_profile(speed_profile, trk.n_stations, n_params)
     batched = v.ndim == 2 or n_params is not None
+    n = v.shape[0] if v.ndim == 2 else (n_params or 1)
+    check_fits(  # the profile, its copy for the measures and the varying rows' (N x K each)
+        3 * 8.0 * n * trk.n_stations,
+        f"speed profiles of {n} runs x {trk.n_stations} stations",
+        "run fewer runs at a time (a smaller chunk_size)",
+    )
     rows = np.atleast_2d(v)
     if n_params is not None and rows.shape[0] == 1:
         rows = np.broadcast_to(rows, (n_params, rows.shape[1]))
