@@ -203,6 +203,12 @@ def test_bad_profiles_are_refused(trk, kw, message):
             call()
 
 
+def test_a_varying_profile_needs_the_first_order_hold(trk):
+    with pytest.raises(ParameterError, match="first-order hold"):
+        simulate(trk, {}, speed_profile=accelerating(trk), hold="zoh")
+    simulate(trk, {}, speed_profile=np.full(trk.n_stations, 10.0), hold="zoh")  # constant: fine
+
+
 def test_the_kernel_carries_the_hash_of_what_it_inlines():
     from railslosh.engine import kernels_profile
 

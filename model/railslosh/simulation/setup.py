@@ -196,6 +196,12 @@ def prepare_batch(
     inputs = excitation.inputs_of(channels)
     if speed_profile is not None:
         rows, speed_kmh, const, grid = _profile_speeds(trk, params, speed_profile)
+        if grid is not None and hold != "foh":
+            raise ParameterError(
+                f"hold '{hold}' with a varying speed_profile: the variable-speed solution is "
+                "exact for the first-order hold only (hold='foh'; docs/model.md, 'Variable "
+                "speed')"
+            )
     p, v_kmh, n_runs, system = prepare(params, speed_kmh, cargo, sloshing_model, inputs)
     stable = dynamics.stable_runs(system)
     v = v_kmh * KMH
