@@ -202,7 +202,7 @@ def real_network(tmp_path_factory):
     runs, fields, tracks = {}, {}, {}
     for line in ("Traisentalbahn", "Wachaubahn"):
         name = line.lower()
-        write_track_netcdf(load_track(OSM, line_name=line), tmp / f"{name}.nc")
+        write_track_netcdf(load_track(OSM, line_name=line, speed_limits="none"), tmp / f"{name}.nc")
         track = read_track_netcdf(tmp / f"{name}.nc")
         runs[name] = run_chunk(track, samples, 0, samples.sizes["run"])
         fields[name] = along_rail(

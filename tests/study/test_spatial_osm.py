@@ -25,7 +25,7 @@ pytestmark = pytest.mark.skipif(
 
 
 def test_osm_segments_lie_on_the_input_polyline_and_match_field(tmp_path):
-    track = load_track(OSM, line_name="Traisentalbahn")
+    track = load_track(OSM, line_name="Traisentalbahn", speed_limits="none")
     write_track_netcdf(track, tmp_path / "track.nc")  # the workflow's route keeps lon/lat
     track = read_track_netcdf(tmp_path / "track.nc")
     assert track.lonlat is not None
