@@ -149,6 +149,7 @@ properties:
       threshold: {type: number, exclusiveMinimum: 0, default: 2.0, description: "relative segment damage (over the static wheel load's) whose exceedance probability is mapped"}
       ci_segments: {type: [integer, "null"], minimum: 1, default: 32, description: "evenly spaced segments that get bootstrap CIs of their indices (null: all)"}
       min_log_sd: {type: number, minimum: 0, default: 0.05, description: "a segment whose ln damage varies less (sd over the runs) has its indices masked (docs/field.md, 'Where indices mean something')"}
+      block_mib: {type: number, exclusiveMinimum: 0, default: 512, description: "memory budget (MiB) of one block of segments of the field job: the profiles are analysed a block at a time (docs/field.md, 'Blocks of segments'); the results do not depend on it"}
   figures:
     type: object
     additionalProperties: false

@@ -25,6 +25,7 @@ the design's empirical distribution (for a Sobol design: the A, B and AB_j runs 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -78,27 +79,43 @@ def _static(runs: xr.Dataset, static, n_run: int, n_rail: int) -> np.ndarray:
     return s
 
 
-def mean_top_shares(D: np.ndarray, k: int) -> np.ndarray:
-    """Per rail and segment, the mean over runs of the segment's share of the k largest
-    places (segments above the k-th largest value get 1; the t segments equal to it share
-    the remaining ``k - (number above)`` places equally, so every run's shares sum to k),
-    without the dense (run, rail, segment) share array.  Shares are 1 except in runs where
-    a tie at the k-th value splits places; a segment never given such a fraction gets its
-    count of runs / n_run (the dense mean's sum of ones and zeros, exact); the others are
-    summed run by run, as the dense mean sums them (``np.cumsum`` along runs)."""
-    n_run, n_rail, n = D.shape
+class TopThreshold(NamedTuple):
+    """Per run and rail, the k-th largest segment damage and how many segments reach it."""
+
+    value: np.ndarray  #: (run, rail) the k-th largest damage
+    n_in: np.ndarray  #: (run, rail) segments >= value (k, or more where tied at it)
+    n_tied: np.ndarray  #: (run, rail) segments == value
+
+
+def top_threshold(D: np.ndarray, k: int) -> TopThreshold:
+    """The :class:`TopThreshold` of the k largest of all segments of D (run, rail, segment):
+    row by row, so D may be any block of runs with all their segments."""
+    n = D.shape[-1]
     if not 1 <= k <= n:
         raise StudyError(f"top {k} of {n} segments is not possible")
     vk = D.max(axis=-1) if k == 1 else np.partition(D, n - k, axis=-1)[..., n - k]
+    return TopThreshold(
+        vk,
+        np.count_nonzero(D >= vk[..., None], axis=-1),
+        np.count_nonzero(D == vk[..., None], axis=-1),
+    )
+
+
+def top_shares(D: np.ndarray, k: int, threshold: TopThreshold) -> np.ndarray:
+    """Per rail and segment of D (run, rail, segment: all runs, any block of segments), the
+    mean over runs of the segment's share of the k largest places of its run and rail, whose
+    :class:`TopThreshold` over all segments is ``threshold`` (see :func:`mean_top_shares`):
+    each segment's number depends on its own damages and the threshold only, so blocks of
+    segments give the whole profile's numbers to the last bit."""
+    n_run, n_rail, n = D.shape
+    vk, n_in, n_tied = threshold
     top = D >= vk[..., None]
     out = np.count_nonzero(top, axis=0) / n_run
-    n_in = np.count_nonzero(top, axis=-1)
     run, rail = np.nonzero(n_in > k)  # runs and rails where tied segments share places
     if run.size:
         share = np.ones((n_run, n_rail))
+        share[run, rail] = (k - (n_in[run, rail] - n_tied[run, rail])) / n_tied[run, rail]
         tied = D[run, rail] == vk[run, rail][:, None]
-        n_tied = tied.sum(axis=-1)
-        share[run, rail] = (k - (n_in[run, rail] - n_tied)) / n_tied
         cells = np.unique((rail[:, None] * n + np.arange(n))[tied])
         c_rail = cells // n
         Dc = D.reshape(n_run, n_rail * n)[:, cells]
@@ -106,6 +123,19 @@ def mean_top_shares(D: np.ndarray, k: int) -> np.ndarray:
         w = np.where(Dc > v, 1.0, np.where(Dc == v, share[:, c_rail], 0.0))
         out.reshape(-1)[cells] = np.cumsum(w, axis=0)[-1] / n_run
     return out
+
+
+def mean_top_shares(D: np.ndarray, k: int) -> np.ndarray:
+    """Per rail and segment, the mean over runs of the segment's share of the k largest
+    places (segments above the k-th largest value get 1; the t segments equal to it share
+    the remaining ``k - (number above)`` places equally, so every run's shares sum to k),
+    without the dense (run, rail, segment) share array.  Shares are 1 except in runs where
+    a tie at the k-th value splits places; a segment never given such a fraction gets its
+    count of runs / n_run (the dense mean's sum of ones and zeros, exact); the others are
+    summed run by run, as the dense mean sums them (``np.cumsum`` along runs).  In blocks:
+    :func:`top_threshold` over blocks of runs, then :func:`top_shares` over blocks of
+    segments."""
+    return top_shares(D, k, top_threshold(D, k))
 
 
 def _order_statistics(t: np.ndarray, ranks) -> dict:
@@ -180,33 +210,93 @@ def hot_spot_stats(
     :func:`railslosh.study.analysis.rail_field.along_rail`); ``static`` is then not used."""
     D, rel = _profiles(runs, static, relative)
     n_run, n_rail, n_seg = D.shape
+    q = check_quantiles(quantiles)
+    k_top = top_count(top_fraction, n_seg)
+    tops = {k: top_threshold(D, k) for k in {1, k_top}}
+    arrays = hot_spot_arrays(D, rel, q, threshold, tops[1], tops[k_top], k_top)
+    return hot_spot_dataset(
+        runs,
+        arrays,
+        q,
+        n_run=n_run,
+        k_top=k_top,
+        top_fraction=top_fraction,
+        static_given=static is not None,
+        threshold=threshold,
+        field=field,
+        plan=plan,
+        crs=crs,
+    )
+
+
+def check_quantiles(quantiles) -> np.ndarray:
     q = np.asarray(quantiles, dtype=float)
     if q.ndim != 1 or np.any((q < 0) | (q > 1)):
         raise StudyError("hot spots: quantiles must be fractions in [0, 1]")
-    k_top = max(1, math.ceil(top_fraction * n_seg - 1e-9))
+    return q
+
+
+def top_count(top_fraction: float, n_seg: int) -> int:
+    """k of ``p_top``: the ceil(top_fraction n_seg) most damaged segments, at least 1."""
+    return max(1, math.ceil(top_fraction * n_seg - 1e-9))
+
+
+def hot_spot_arrays(D, rel, q, threshold, hot: TopThreshold, top: TopThreshold, k_top) -> dict:
+    """The per-segment statistics (rail, segment) of D (as ranked) and rel = D / static, each
+    (run, rail, segment) with all runs and any block of segments, given the thresholds of
+    the rail's hot spot and of its ``k_top`` largest over all segments: independent per
+    segment, so blocks of segments give the numbers of the whole."""
+    out = {
+        "relative_damage_mean": rel.mean(axis=0),
+        "relative_damage_quantile": quantiles_over_runs(rel, q),
+        "p_hot_spot": top_shares(D, 1, hot),
+        "p_top": top_shares(D, k_top, top),
+    }
+    if threshold is not None:
+        out["p_exceed"] = np.count_nonzero(rel > float(threshold), axis=0) / rel.shape[0]
+    return out
+
+
+def hot_spot_dataset(
+    runs,
+    arrays: dict,
+    q,
+    *,
+    n_run: int,
+    k_top: int,
+    top_fraction: float,
+    static_given: bool,
+    threshold,
+    field=None,
+    plan=None,
+    crs=None,
+) -> xr.Dataset:
+    """The hot-spot Dataset of :func:`hot_spot_arrays`' numbers (of all segments) and the
+    segment coordinates of ``runs``."""
+    n_rail, n_seg = arrays["p_hot_spot"].shape
     rs = ("rail", "segment")
     rel_name = "segment damage / static segment damage"
     top_name = f"the {k_top} most damaged (top {100 * top_fraction:g} %; ties shared)"
     data = {
-        "relative_damage_mean": data_var(rs, rel.mean(axis=0), f"mean over runs of {rel_name}"),
+        "relative_damage_mean": data_var(
+            rs, arrays["relative_damage_mean"], f"mean over runs of {rel_name}"
+        ),
         "relative_damage_quantile": data_var(
-            ("quantile", *rs), quantiles_over_runs(rel, q), f"quantiles over runs of {rel_name}"
+            ("quantile", *rs),
+            arrays["relative_damage_quantile"],
+            f"quantiles over runs of {rel_name}",
         ),
         "p_hot_spot": data_var(
             rs,
-            mean_top_shares(D, 1),
+            arrays["p_hot_spot"],
             "probability that the segment has the rail's largest damage (ties shared)",
         ),
-        "p_top": data_var(
-            rs,
-            mean_top_shares(D, k_top),
-            f"probability that the segment is among {top_name}",
-        ),
+        "p_top": data_var(rs, arrays["p_top"], f"probability that the segment is among {top_name}"),
     }
     if threshold is not None:
         data["p_exceed"] = data_var(
             rs,
-            np.count_nonzero(rel > float(threshold), axis=0) / n_run,
+            arrays["p_exceed"],
             f"probability that {rel_name} exceeds {float(threshold):g}",
         )
     if field is not None:
@@ -226,7 +316,7 @@ def hot_spot_stats(
             "runs": n_run,
             "top_k": k_top,
             "top_fraction": float(top_fraction),
-            "static": "given" if static is not None else "damage_total/(damage_index n_segments)",
+            "static": "given" if static_given else "damage_total/(damage_index n_segments)",
             "ties": "tied segments share a run's place equally",
         }
     )

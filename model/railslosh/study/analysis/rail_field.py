@@ -21,13 +21,19 @@ import xarray as xr
 from railslosh.errors import StudyError
 from railslosh.io.markdown import md_table
 from railslosh.study.analysis.curves import curve_table
+from railslosh.study.analysis.field_blocks import BLOCK_MIB, blocked_field
 from railslosh.study.analysis.hotspots import hot_spot_stats, static_damage
 from railslosh.study.analysis.segment_indices import MIN_LOG_SD, field_indices
 from railslosh.study.design.samples import problem_of
 from railslosh.track.planview import plan_from_lonlat, plan_of_track
 
 #: defaults of the configuration's ``field`` section
-FIELD_DEFAULTS = {"threshold": 2.0, "ci_segments": 32, "min_log_sd": MIN_LOG_SD}
+FIELD_DEFAULTS = {
+    "threshold": 2.0,
+    "ci_segments": 32,
+    "min_log_sd": MIN_LOG_SD,
+    "block_mib": BLOCK_MIB,
+}
 
 
 def along_rail(
@@ -39,13 +45,39 @@ def along_rail(
     threshold: float = FIELD_DEFAULTS["threshold"],
     ci_segments: int | None = FIELD_DEFAULTS["ci_segments"],
     min_log_sd: float = FIELD_DEFAULTS["min_log_sd"],
+    block_mib: float | None = None,
+    block_segments: int | None = None,
 ) -> xr.Dataset:
-    """Field indices and hot-spot statistics of one track, merged; or the refusal."""
+    """Field indices and hot-spot statistics of one track, merged; or the refusal.
+
+    With ``block_mib`` (the memory budget of a block, MiB) or ``block_segments`` (segments
+    per block) they are computed in blocks of segments (:mod:`.field_blocks`), ``runs``
+    opened lazily or in memory; the numbers are the whole computation's (the aggregated
+    indices to rounding).  Without either, all runs and segments at once (``runs`` in
+    memory)."""
     plan = plan_of(track)
     if samples.attrs.get("sampling_method") != "sobol":
         return _refused("indices along the rail need a Sobol design (sampling.method: sobol)")
     try:
         static = static_damage(runs)
+        if block_mib is not None or block_segments is not None:
+            fld, stats = blocked_field(
+                runs,
+                problem_of(samples),
+                static,
+                num_resamples=int(analysis.get("convergence_resamples", 100)),
+                conf_level=float(analysis.get("conf_level", 0.95)),
+                seed=int(analysis.get("seed", 1)) or 1,
+                ci_segments=ci_segments,
+                plan=plan,
+                second_order=bool(samples.attrs.get("second_order", 0)),
+                min_log_sd=min_log_sd,
+                threshold=threshold,
+                budget_bytes=float(BLOCK_MIB if block_mib is None else block_mib) * 2**20,
+                block_segments=block_segments,
+            )
+            fld.attrs["output"] = "ln(damage_profile / static segment damage)"
+            return _merged(fld, stats, plan, track, threshold)
         rel = runs.assign(
             damage_profile=runs["damage_profile"]
             / xr.DataArray(static, dims=("run", "rail"), coords={"rail": runs["rail"]})
@@ -72,6 +104,11 @@ def along_rail(
         )  # computed once, for both
     except StudyError as exc:
         return _refused(str(exc))
+    return _merged(fld, stats, plan, track, threshold)
+
+
+def _merged(fld: xr.Dataset, stats: xr.Dataset, plan, track, threshold) -> xr.Dataset:
+    """field.nc's Dataset: the indices and the hot spots, the plan view and the curvature."""
     clash = set(fld.data_vars) & set(stats.data_vars)
     out = xr.merge(
         [fld, stats.drop_vars(clash)],

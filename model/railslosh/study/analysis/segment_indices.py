@@ -66,18 +66,26 @@ def _refuse(runs: xr.Dataset, D: np.ndarray, names, label: str):
     D = D.astype(float)
     with np.errstate(divide="ignore", invalid="ignore"):
         bad_cell = ~np.isfinite(np.log(D))
-    bad = bad_cell.any(axis=(1, 2))
+    nonpos = int(np.sum(np.isfinite(D) & (D <= 0)))
+    raise refusal_error(
+        runs, bad_cell.any(axis=(1, 2)), bad_cell.any(axis=(0, 1)), nonpos, names, label
+    )
+
+
+def refusal_error(runs: xr.Dataset, bad, bad_segments, nonpos: int, names, label: str):
+    """The StudyError of a profile with NaN, infinite or non-positive damages: ``bad`` (run,)
+    the runs, ``bad_segments`` (segment,) the segments affected, ``nonpos`` the number of
+    finite damages <= 0 (what :func:`log_profile` refuses, also in blocks)."""
     reasons = []
     if "failure" in runs:
         reasons = sorted({str(r) for r in runs["failure"].values[bad]} - {""})
-    nonpos = int(np.sum(np.isfinite(D) & (D <= 0)))
     why = "; ".join(reasons) or (
         f"{nonpos} segment damages are <= 0 (log undefined)" if nonpos else "NaN or infinite damage"
     )
     spans = _parameter_spans(runs, bad, names)
-    raise StudyError(
+    return StudyError(
         f"{label}: {int(bad.sum())} of {bad.size} runs have a NaN, infinite or non-positive "
-        f"segment damage ({int(bad_cell.any(axis=(0, 1)).sum())} of {D.shape[2]} segments "
+        f"segment damage ({int(np.sum(bad_segments))} of {np.size(bad_segments)} segments "
         f"affected); Sobol indices need every run of the design. Reasons: {why}."
         + (f" Failed runs span: {spans}." if spans else "")
         + " Narrow the parameter ranges in config.yaml."
@@ -226,12 +234,36 @@ def field_indices(
     sel = ci_selection(n_seg, ci_segments)
     r = est.resample_index(N, num_resamples, seed)
     boot = dict(conf_level=conf_level, index=r, max_elements=max_elements)
-    c1, cT = _segment_cis(cols, d, (n_rail, n_seg), sel, second_order, **boot)
-    agg = _aggregates(rows, pieces, d, (n_rail, n_seg), second_order, **boot)
+    c1, cT = segment_cis(cols, d, (n_rail, n_seg), sel, second_order, **boot)
+    sums = aggregate_sums(rows, pieces, d, (n_rail, n_seg), second_order, r, max_elements)
+    agg = [est.aggregate_of_sums(s, conf_level) for s in sums]
     del rows
-    out = _field_dataset(runs, names, Y, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs)
+    out = field_dataset(
+        runs,
+        names,
+        Y.shape,
+        Y.mean(axis=0),
+        S1,
+        ST,
+        c1,
+        cT,
+        pieces,
+        sel,
+        agg,
+        conf_level,
+        plan,
+        crs,
+    )
     out = mask_flat(out, min_log_sd)
     out.attrs.update(
+        field_attrs(N, r, conf_level, seed, ci_segments, sel, second_order, min_log_sd)
+    )
+    return out
+
+
+def field_attrs(N, r, conf_level, seed, ci_segments, sel, second_order, min_log_sd) -> dict:
+    """The attributes of a field Dataset (what made its numbers)."""
+    return dict(
         {
             "title": "Sobol indices of ln(segment damage) along the rail (railslosh)",
             "output": "ln(damage_profile)",
@@ -246,7 +278,6 @@ def field_indices(
             "min_log_sd": float(min_log_sd),
         }
     )
-    return out
 
 
 def mask_flat(field: xr.Dataset, min_log_sd: float = MIN_LOG_SD) -> xr.Dataset:
@@ -278,7 +309,7 @@ def mask_flat(field: xr.Dataset, min_log_sd: float = MIN_LOG_SD) -> xr.Dataset:
     return out
 
 
-def _segment_cis(cols, d: int, shape, sel, second_order: bool, **boot):
+def segment_cis(cols, d: int, shape, sel, second_order: bool, **boot):
     """Bootstrap CI half-widths (rail, segment, parameter) of S1 and ST at the segments
     ``sel`` (NaN elsewhere)."""
     n_rail, n_seg = shape
@@ -292,28 +323,35 @@ def _segment_cis(cols, d: int, shape, sel, second_order: bool, **boot):
     return c1, cT
 
 
-def _aggregates(rows, pieces, d: int, shape, second_order: bool, **boot) -> list[dict]:
-    """Per rail, the aggregated indices of the whole profile (and their CIs)."""
+def aggregate_sums(
+    rows, pieces, d: int, shape, second_order: bool, index, max_elements
+) -> list[est.AggregateSums]:
+    """Per rail, the sums behind the aggregated indices of the segments of ``rows`` (one row
+    per (rail, segment), rails outer) and their resamples: added over blocks of segments."""
     n_rail, n_seg = shape
-    agg = []
+    out = []
     for i in range(n_rail):
         rail = slice(i * n_seg, (i + 1) * n_seg)
-        agg.append(
-            est.aggregated_indices(
+        out.append(
+            est.aggregate_sums(
                 rows[rail],
                 d,
                 second_order,
                 pieces=est.Pieces(*(piece[rail] for piece in pieces)),
                 transposed=True,
-                **boot,
+                index=index,
+                max_elements=max_elements,
             )
         )
-    return agg
+    return out
 
 
-def _field_dataset(runs, names, Y, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs):
-    """The field Dataset (docs/field.md's variables) of the pieces computed above."""
-    n, n_rail, n_seg = Y.shape
+def field_dataset(
+    runs, names, shape, log_mean, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs
+):
+    """The field Dataset (docs/field.md's variables) of the pieces computed above: ``shape``
+    (runs, rails, segments), ``log_mean`` (rail, segment) the mean of ln damage."""
+    n, n_rail, n_seg = shape
     d = len(names)
     rails = [str(r) for r in runs["rail"].values] if "rail" in runs.coords else list(RAILS[:n_rail])
     shape = (n_rail, n_seg, d)
@@ -331,7 +369,7 @@ def _field_dataset(runs, names, Y, S1, ST, c1, cT, pieces, sel, agg, conf_level,
             "(the estimators' normaliser; the weight in the aggregate)",
         ),
         "log_damage_mean": data_var(
-            rs, Y.mean(axis=0), "mean over all runs of ln(segment damage)", "ln(N^n)"
+            rs, log_mean, "mean over all runs of ln(segment damage)", "ln(N^n)"
         ),
         "zero_variance": data_var(
             rs,

@@ -358,6 +358,86 @@ def _aggregate_rows(rows, d, step, N, group: int = 8):
     return Wt.T
 
 
+class AggregateSums(NamedTuple):
+    """The sums over outputs behind :func:`aggregated_indices`, additive over any partition
+    of the outputs (blocks of segments): ``S_agg = V1 / V``, and per resample k
+    ``num1[k] / den[k]`` (None without a bootstrap)."""
+
+    V1: np.ndarray  #: (d,) sum of the pieces V1 over the outputs
+    VT: np.ndarray  #: (d,) sum of VT
+    V: float  #: sum of V
+    num1: np.ndarray | None  #: (R, d) resampled first-order numerators, summed
+    numT: np.ndarray | None  #: (R, d) resampled total-order numerators, summed
+    den: np.ndarray | None  #: (R,) resampled variances, summed
+
+    def __add__(self, other: AggregateSums) -> AggregateSums:  # type: ignore[override]
+        return AggregateSums(
+            *(None if a is None else a + b for a, b in zip(self, other, strict=True))
+        )
+
+
+def aggregate_sums(
+    Y,
+    d: int,
+    calc_second_order: bool = False,
+    *,
+    num_resamples: int = 0,
+    seed=None,
+    index: np.ndarray | None = None,
+    max_elements: int = MAX_ELEMENTS,
+    pieces: Pieces | None = None,
+    transposed: bool = False,
+) -> AggregateSums:
+    """The :class:`AggregateSums` of the columns of Y (rows with ``transposed``); the
+    arguments are :func:`aggregated_indices`'s.  The sums of two sets of columns add up to
+    those of their union (to rounding: only the order of the additions differs)."""
+    Yt = np.asarray(Y, dtype=float) if transposed else rows_of(Y)
+    p = pieces or first_total_pieces(Yt, d, calc_second_order, transposed=True)[2]
+    if Yt.ndim != 2 or p.V.shape != Yt.shape[:1]:
+        raise StudyError(f"pieces are for {p.V.shape[0]} outputs, Y has {Yt.shape[0]}")
+    V1, VT, V = p.V1.sum(axis=0), p.VT.sum(axis=0), float(p.V.sum())
+    if index is None and not num_resamples:
+        return AggregateSums(V1, VT, V, None, None, None)
+    N = n_base(Yt.shape[1], d, calc_second_order)
+    step = _step(d, calc_second_order)
+    r = resample_index(N, num_resamples, seed) if index is None else np.asarray(index)
+    R = r.shape[1]
+    num1, numT, den = np.zeros((R, d)), np.zeros((R, d)), np.zeros(R)
+    cols = np.flatnonzero(~p.degenerate)
+    for a, b in _column_blocks(cols.size, Yt.shape[1] + 4 * N, max_elements):
+        w = b - a
+        W = _aggregate_rows(Yt[cols[a:b]], d, step, N)
+        kc = max(1, int(max_elements // max(W.shape[1], N)))
+        for k0 in range(0, R, kc):
+            k1 = min(k0 + kc, R)
+            M = (_counts(r, k0, k1) @ W) / N
+            num1[k0:k1] += M[:, :d]
+            numT[k0:k1] += M[:, d : 2 * d]
+            e1 = 0.5 * M[:, 2 * d : 2 * d + w]
+            den[k0:k1] += (0.5 * M[:, 2 * d + w :] - e1 * e1).sum(axis=1)
+    return AggregateSums(V1, VT, V, num1, numT, den)
+
+
+def aggregate_of_sums(sums: AggregateSums, conf_level: float = 0.95) -> dict[str, np.ndarray]:
+    """S1, ST (d,), the total variance and, with resamples, S1_conf, ST_conf of the
+    aggregated indices from their :class:`AggregateSums`."""
+    d = sums.V1.shape[0]
+    total = sums.V
+    out = {"S1": np.zeros(d), "ST": np.zeros(d), "variance": np.asarray(total)}
+    if total > 0:
+        out["S1"], out["ST"] = sums.V1 / total, sums.VT / total
+    if sums.den is None:
+        return out
+    z = _z(conf_level)
+    ok = sums.den > 0
+    safe = np.where(ok, sums.den, 1.0)[:, None]
+    s1 = np.where(ok[:, None], sums.num1 / safe, 0.0)
+    sT = np.where(ok[:, None], sums.numT / safe, 0.0)
+    out["S1_conf"] = z * s1.std(axis=0, ddof=1)
+    out["ST_conf"] = z * sT.std(axis=0, ddof=1)
+    return out
+
+
 def aggregated_indices(
     Y,
     d: int,
@@ -378,39 +458,19 @@ def aggregated_indices(
     variance.  With ``num_resamples`` (or ``index``), bootstrap half-widths on the same
     resamples as :func:`sobol_bootstrap` (the per-column standardisation held fixed).
     ``pieces``: Y's pieces if already computed (:func:`first_total_pieces`); ``transposed``:
-    Y given as rows (outputs, runs), see :func:`rows_of`."""
-    Yt = np.asarray(Y, dtype=float) if transposed else rows_of(Y)
-    p = pieces or first_total_pieces(Yt, d, calc_second_order, transposed=True)[2]
-    if Yt.ndim != 2 or p.V.shape != Yt.shape[:1]:
-        raise StudyError(f"pieces are for {p.V.shape[0]} outputs, Y has {Yt.shape[0]}")
-    total = p.V.sum()
-    out = {"S1": np.zeros(d), "ST": np.zeros(d), "variance": np.asarray(total)}
-    if total > 0:
-        out["S1"], out["ST"] = p.V1.sum(axis=0) / total, p.VT.sum(axis=0) / total
-    if index is None and not num_resamples:
-        return out
-    N = n_base(Yt.shape[1], d, calc_second_order)
-    step = _step(d, calc_second_order)
-    r = resample_index(N, num_resamples, seed) if index is None else np.asarray(index)
-    R = r.shape[1]
-    num1, numT, den = np.zeros((R, d)), np.zeros((R, d)), np.zeros(R)
-    cols = np.flatnonzero(~p.degenerate)
-    for a, b in _column_blocks(cols.size, Yt.shape[1] + 4 * N, max_elements):
-        w = b - a
-        W = _aggregate_rows(Yt[cols[a:b]], d, step, N)
-        kc = max(1, int(max_elements // max(W.shape[1], N)))
-        for k0 in range(0, R, kc):
-            k1 = min(k0 + kc, R)
-            M = (_counts(r, k0, k1) @ W) / N
-            num1[k0:k1] += M[:, :d]
-            numT[k0:k1] += M[:, d : 2 * d]
-            e1 = 0.5 * M[:, 2 * d : 2 * d + w]
-            den[k0:k1] += (0.5 * M[:, 2 * d + w :] - e1 * e1).sum(axis=1)
-    z = _z(conf_level)
-    ok = den > 0
-    safe = np.where(ok, den, 1.0)[:, None]
-    s1 = np.where(ok[:, None], num1 / safe, 0.0)
-    sT = np.where(ok[:, None], numT / safe, 0.0)
-    out["S1_conf"] = z * s1.std(axis=0, ddof=1)
-    out["ST_conf"] = z * sT.std(axis=0, ddof=1)
-    return out
+    Y given as rows (outputs, runs), see :func:`rows_of`.  In blocks of columns:
+    :func:`aggregate_sums` per block, added, then :func:`aggregate_of_sums`."""
+    if index is not None or num_resamples:
+        _z(conf_level)  # a bad level before the work
+    sums = aggregate_sums(
+        Y,
+        d,
+        calc_second_order,
+        num_resamples=num_resamples,
+        seed=seed,
+        index=index,
+        max_elements=max_elements,
+        pieces=pieces,
+        transposed=transposed,
+    )
+    return aggregate_of_sums(sums, conf_level)
