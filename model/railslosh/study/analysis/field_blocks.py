@@ -210,7 +210,22 @@ def blocked_field(
         plan=plan,
         crs=crs,
     )
+    stats["peak_relative_damage"] = peak_variable(hot.value.astype(float) / static)
     return fld, stats
+
+
+def peak_variable(values) -> tuple:
+    """field.nc's ``peak_relative_damage`` (run, rail): each run's largest segment damage over
+    its static segment damage, the per-run summary of the profile (the report's peak: read it
+    here rather than the profiles)."""
+    return (
+        ("run", "rail"),
+        np.asarray(values, dtype=float),
+        {
+            "units": "1",
+            "long_name": "largest segment damage of the run over the static segment damage",
+        },
+    )
 
 
 def _thresholds(runs, static, names, ks, budget_bytes) -> list[TopThreshold]:

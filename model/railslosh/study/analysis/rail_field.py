@@ -21,7 +21,7 @@ import xarray as xr
 from railslosh.errors import StudyError
 from railslosh.io.markdown import md_table
 from railslosh.study.analysis.curves import curve_table
-from railslosh.study.analysis.field_blocks import BLOCK_MIB, blocked_field
+from railslosh.study.analysis.field_blocks import BLOCK_MIB, blocked_field, peak_variable
 from railslosh.study.analysis.hotspots import hot_spot_stats, static_damage
 from railslosh.study.analysis.segment_indices import MIN_LOG_SD, field_indices
 from railslosh.study.design.samples import problem_of
@@ -78,6 +78,7 @@ def along_rail(
             )
             fld.attrs["output"] = "ln(damage_profile / static segment damage)"
             return _merged(fld, stats, plan, track, threshold)
+        peak = runs["damage_profile"].transpose("run", "rail", "segment").max("segment")
         rel = runs.assign(
             damage_profile=runs["damage_profile"]
             / xr.DataArray(static, dims=("run", "rail"), coords={"rail": runs["rail"]})
@@ -102,6 +103,7 @@ def along_rail(
             plan=plan,
             relative=rel["damage_profile"],
         )  # computed once, for both
+        stats["peak_relative_damage"] = peak_variable(peak.values.astype(float) / static)
     except StudyError as exc:
         return _refused(str(exc))
     return _merged(fld, stats, plan, track, threshold)
