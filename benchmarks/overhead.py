@@ -6,7 +6,8 @@
 Runs ``snakemake --cores 2`` on the study (6 short tracks, N = 16) in a fresh working
 directory and reads every job's last log line (``railslosh.io.logs.job_log``: the body's
 seconds and the whole process's CPU seconds since it started, Python's start-up and imports
-included, and its peak resident memory).  Writes, under ``--label`` in ``--out`` (other
+included, and its peak resident memory), and the CPU seconds of the whole run (Snakemake itself and
+every job: ``resource.getrusage`` of the children).  Writes, under ``--label`` in ``--out`` (other
 labels kept, so a before/after pair sits side by side): the wall time, the jobs per rule,
 per rule the process CPU seconds and the body seconds summed over its jobs, the per-track
 overhead (the CPU seconds of every rule except simulate and design_chunk, over the tracks)
@@ -19,6 +20,7 @@ import argparse
 import json
 import os
 import re
+import resource
 import shutil
 import subprocess
 import sys
@@ -70,8 +72,11 @@ def main(argv=None) -> int:
         print("$", " ".join(cmd))
         load0 = os.getloadavg()
         t0 = time.perf_counter()
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.run(cmd, cwd=wd, capture_output=True, text=True, env=os.environ)
         wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        total_cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
         if proc.returncode != 0:
             sys.stderr.write(proc.stderr[-3000:])
             return 1
@@ -92,6 +97,8 @@ def main(argv=None) -> int:
         "load_average_after": os.getloadavg(),
         "cpu": _cpu(),
         "rules": costs,
+        "total_cpu_s": round(total_cpu, 1),
+        "snakemake_cpu_s": round(total_cpu - sum(v["cpu_s"] for v in costs.values()), 1),
         "jobs": sum(v["jobs"] for v in costs.values()),
         "engine_cpu_s": round(sum(costs[k]["cpu_s"] for k in ENGINE if k in costs), 1),
         "analysis_cpu_s": round(sum(v["cpu_s"] for v in analysis.values()), 1),

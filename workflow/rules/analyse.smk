@@ -27,6 +27,15 @@ rule indices:
         "../scripts/indices.py"
 
 
+# the tracks in local metres and the geographic ones (GEOGRAPHIC: common.smk): one regex each
+LOCAL_TRACKS = [t for t in TRACKS if t not in GEOGRAPHIC]
+
+
+def one_of(names):
+    """A wildcard regex matching exactly these names (none: nothing)."""
+    return "|".join(re.escape(n) for n in names) or "(?!)"
+
+
 rule field:
     input:
         runs=f"{RESULTS}/{{track}}/runs.nc",
@@ -37,6 +46,8 @@ rule field:
         csv=f"{RESULTS}/{{track}}/segments.csv",
     log:
         f"{LOGS}/field/{{track}}.log",
+    wildcard_constraints:
+        track=one_of(LOCAL_TRACKS),
     conda:
         "../envs/railslosh.yaml"
     resources:
@@ -49,24 +60,35 @@ rule field:
         "../scripts/field.py"
 
 
-# RFC 7946 GeoJSON of a geographic track's segments (GEOGRAPHIC: common.smk); a track in
-# local metres has none: its segments.csv holds the local x/y (docs/field.md)
-rule geojson:
+# A geographic track's field job also writes its RFC 7946 GeoJSON (segments.geojson: WGS84
+# lon/lat, one LineString per segment and rail; docs/field.md) from the Dataset it has just
+# computed: one job, and one start-up of Python, xarray and pyproj, fewer per track than a
+# job of its own (docs/performance.md).  A track in local metres has no GeoJSON: its
+# segments.csv holds the local x/y.
+rule field_geojson:
     input:
-        field=f"{RESULTS}/{{track}}/field.nc",
+        runs=f"{RESULTS}/{{track}}/runs.nc",
+        samples=f"{RESULTS}/samples.nc",
+        track=f"{RESULTS}/{{track}}/track.nc",
     output:
-        f"{RESULTS}/{{track}}/segments.geojson",
+        nc=f"{RESULTS}/{{track}}/field.nc",
+        csv=f"{RESULTS}/{{track}}/segments.csv",
+        geojson=f"{RESULTS}/{{track}}/segments.geojson",
     log:
-        f"{LOGS}/geojson/{{track}}.log",
+        f"{LOGS}/field/{{track}}.log",
+    wildcard_constraints:
+        track=one_of(GEOGRAPHIC),
     conda:
         "../envs/railslosh.yaml"
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=4000,
+        runtime=20,
     params:
+        analysis=STUDY["analysis"],
+        field=STUDY["field"],
         origin=lambda wildcards: TRACK_ORIGIN.get(wildcards.track),
     script:
-        "../scripts/geojson.py"
+        "../scripts/field.py"
 
 
 rule figures:
