@@ -456,6 +456,45 @@ def test_along_the_rail_field_maps_and_geojson(tiny_study, tmp_path):
     assert cli(["map", str(tmp_path), "--out", str(out)]) == 2  # no field.nc there
 
 
+def test_a_geographic_track_gets_its_geojson_from_its_field_job(tmp_path):
+    """A track with an origin is geographic: its field job (rule field_geojson) also writes
+    segments.geojson, one job per track (no job of its own); the local track's job (rule
+    field) writes none.  The GeoJSON is the field's: a Feature per segment and rail, in
+    lon/lat from the origin, its properties those of field.nc."""
+    cfg = tiny_config(
+        study="geo",
+        tracks=[
+            {"file": "tracks/paper-path.yaml", "name": "geo", "origin": ORIGIN},
+            "tracks/main-line.yaml",
+        ],
+        figures={"svg": False},
+    )
+    wd = workdir(tmp_path)
+    path = write_config(wd, cfg)
+    dry = snakemake(wd, "-n", configfile=path)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    jobs = planned_jobs(dry)
+    assert jobs["field"] == 1 and jobs["field_geojson"] == 1 and "geojson" not in jobs, jobs
+    proc = snakemake(wd, configfile=path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    folder = wd / "results" / "geo"
+    assert not (folder / "main-line" / "segments.geojson").exists()
+    fc = json.loads((folder / "geo" / "segments.geojson").read_text())
+    with xr.open_dataset(folder / "geo" / "field.nc") as f:
+        n_seg = f.sizes["segment"]
+        p95 = f["relative_damage_quantile"].sel(quantile=0.95, rail="right").values
+    assert "crs" not in fc and len(fc["features"]) == 2 * n_seg
+    right = [ft for ft in fc["features"] if ft["properties"]["rail"] == "right"]
+    got = [ft["properties"]["relative_damage_p95"] for ft in right]
+    np.testing.assert_allclose(got, p95, rtol=1e-12)
+    lon, lat = np.asarray(right[0]["geometry"]["coordinates"][0])
+    assert abs(lon - ORIGIN["lon"]) < 1e-4 and abs(lat - ORIGIN["lat"]) < 1e-4
+    assert "field_geojson geo: wrote" in (folder / "logs" / "field" / "geo.log").read_text()
+
+
+ORIGIN = {"lon": 15.62, "lat": 48.2, "bearing_deg": 30.0}
+
+
 def test_raising_n_reuses_every_chunk_and_runs_only_the_new_ones(tiny_study, tmp_path):
     """The Sobol design of 2N starts with the design of N: doubling sampling.n plans only the
     new chunks (and what follows them), and the reused chunks hold the same runs."""
