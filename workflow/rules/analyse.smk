@@ -27,15 +27,6 @@ rule indices:
         "../scripts/indices.py"
 
 
-# the tracks in local metres and the geographic ones (GEOGRAPHIC: common.smk): one regex each
-LOCAL_TRACKS = [t for t in TRACKS if t not in GEOGRAPHIC]
-
-
-def one_of(names):
-    """A wildcard regex matching exactly these names (none: nothing)."""
-    return "|".join(re.escape(n) for n in names) or "(?!)"
-
-
 rule field:
     input:
         runs=f"{RESULTS}/{{track}}/runs.nc",

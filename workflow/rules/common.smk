@@ -57,6 +57,8 @@ TRACK_OPTIONS = {e["name"]: e["options"] for e in study_config.track_entries(STU
 SCENARIO_PAIRS = study_config.scenario_pairs(STUDY)
 # the tracks with a place on the Earth (lon/lat input): they get segments.geojson
 GEOGRAPHIC = study_config.geographic_tracks(STUDY)
+# the tracks in local metres (rule field) and the geographic ones (rule field_geojson)
+LOCAL_TRACKS = [t for t in TRACKS if t not in GEOGRAPHIC]
 # a local track's georeference (tracks[i].origin), None for the others
 TRACK_ORIGIN = study_config.track_origins(STUDY)
 # the figures' formats: PNG, and an SVG copy of each with figures.svg
@@ -80,6 +82,11 @@ FIELD_FIGURES = ["map-damage", "map-dominant", "along-track"]
 wildcard_constraints:
     track="|".join(re.escape(t) for t in TRACKS),
     chunk="|".join(f"{c:04d}" for c in range(N_CHUNKS)),
+
+
+def one_of(names):
+    """A wildcard regex matching exactly these names (none: nothing)."""
+    return "|".join(re.escape(n) for n in names) or "(?!)"
 
 
 def track_file(wildcards):

@@ -71,7 +71,7 @@ def main(snakemake):
             atomic_write_text(out.csv, f"# no indices along the rail: {why}\n")
         else:
             segments_csv(fld, out.csv)
-        if "geojson" in out.keys():
+        if hasattr(out, "geojson"):  # rule field_geojson
             write_geojson(fld, out.geojson, snakemake.params.get("origin"), log)
         write_netcdf(
             fld,
