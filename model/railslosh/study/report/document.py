@@ -333,12 +333,15 @@ def write_report(
     first = None
     for name in tracks:
         rp = _by_track(runs_paths, name)
-        runs = _load(rp, drop=("damage_profile",))  # the profiles only for the peak
-        with xr.open_dataset(rp) as lazy:
-            peak = peak_relative_damage(lazy)
-            peak = None if peak is None else peak.load()
+        runs = _load(rp, drop=("damage_profile",))
         ind = _load(_by_track(indices_paths, name))
         field = _load(_by_track(field_paths, name))
+        if "peak_relative_damage" in field:  # each run's peak, kept by the field job
+            peak = field["peak_relative_damage"]
+        else:  # (a field.nc of before: the peak from the profiles, read lazily)
+            with xr.open_dataset(rp) as lazy:
+                peak = peak_relative_damage(lazy)
+                peak = None if peak is None else peak.load()
         track = _load(_by_track(track_paths, name))
         first = first or runs
         names = [str(p) for p in ind["parameter"].values]
