@@ -38,11 +38,13 @@ pytestmark = [
 ]
 
 
-def run_slurm(wd, *targets, env=None):
+def run_slurm(wd, *targets, env=None, configfile=TINY, timeout=420):
     old = dict(os.environ)
     try:
         os.environ.update(env or {})
-        return snakemake(wd, "--profile", str(PROFILE), *targets, configfile=TINY, timeout=420)
+        return snakemake(
+            wd, "--profile", str(PROFILE), *targets, configfile=configfile, timeout=timeout
+        )
     finally:
         os.environ.clear()
         os.environ.update(old)
@@ -95,3 +97,44 @@ def test_failing_job_fails_the_run_and_points_to_its_log(tmp_path):
     assert "deliberate failure of chunk paper-path/0001" in chunk_log.read_text()
     assert not (tmp_path / "results" / "tiny" / "paper-path" / "chunks" / "0001.nc").exists()
     assert not Path(tmp_path / TARGETS[0]).exists()
+
+
+OSM = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geojson"
+
+
+@pytest.mark.skipif(not OSM.exists(), reason="../shared/tracks (OSM St. Poelten) not present")
+def test_a_network_study_runs_through_slurm_unchanged(tmp_path):
+    """tests/configs/network.yaml (three OSM lines as one network entry, speed profiles from
+    maxspeed) through the SLURM profile: every job, the network's answers and the report."""
+    import csv
+    import json
+
+    import yaml
+
+    wd = workdir(tmp_path)
+    cfg = yaml.safe_load((CONFIGS / "network.yaml").read_text())
+    cfg["tracks"][0]["network"] = str(OSM)
+    path = wd / "network.yaml"
+    path.write_text(yaml.safe_dump(cfg, sort_keys=False))
+    proc = run_slurm(wd, configfile=path, timeout=900)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0, out[-4000:]
+    assert re.search(r"submitted with SLURM jobid \d+", out), out[-3000:]
+    res = wd / "results" / cfg["study"]
+    logs = sorted((res / "logs" / "simulate").glob("*/*.log"))
+    assert {p.parent.name for p in logs} == {"kremser-bahn", "traisentalbahn", "103-02"}
+    assert all(re.search(r"running in SLURM job \d+", p.read_text()) for p in logs)
+    with open(res / "network" / "lines.csv", newline="") as f:
+        lines = list(csv.DictReader(f))
+    assert len(lines) == 3
+    with open(res / "network" / "hotspots.csv", newline="") as f:
+        ranking = list(csv.DictReader(f))
+    p_worst = [float(r["p_worst"]) for r in ranking]
+    assert ranking and abs(sum(p_worst) - 1.0) < 1e-9  # each run's worst lies in one curve
+    fc = json.loads((res / "network" / "segments.geojson").read_text())
+    assert {f["properties"]["track"] for f in fc["features"]} == {r["track"] for r in lines}
+    with xr.open_dataset(res / "network" / "runs.nc") as runs:
+        assert runs.sizes["run"] == 8 * (2 + 2)
+    report = wd / "reports" / f"{cfg['study']}.md"
+    pages = sorted((wd / "reports" / cfg["study"] / "lines").glob("*.md"))
+    assert report.exists() and len(pages) == 3
