@@ -1,4 +1,4 @@
-"""A whole OpenStreetMap network as one study, timed (issue 23): ``benchmarks/results/network.json``.
+"""A whole OpenStreetMap network as one study, timed (issue 23): results/network.json.
 
     .venv/bin/python benchmarks/network.py                 # the study + its scaling, ~25 min
     .venv/bin/python benchmarks/network.py --only main     # the n = 512 study alone
@@ -48,12 +48,14 @@ ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geojson"
 RESULTS = ROOT / "benchmarks" / "results"
 STUDY = "network"
+#: every main and branch line of at least 2 km (sidings, yards, crossovers and spurs left out)
+SELECT = {"usage": ["main", "branch"], "min_length_m": 2000}
 
 
-def study_config(n: int, lines: list[str] | None, network: Path) -> dict:
+def study_config(n: int, lines: list[str] | None, network: Path, ds: float | None = None) -> dict:
     base = yaml.safe_load((ROOT / "config.yaml").read_text())
     params = {k: v for k, v in base["parameters"].items() if not k.startswith("irregularity_")}
-    select = {"usage": ["main", "branch"], "min_length_m": 2000}
+    select = dict(SELECT)
     if lines is not None:
         select["lines"] = lines
     cfg = {k: v for k, v in base.items() if k not in ("tracks", "paper", "study", "parameters")}
@@ -66,6 +68,8 @@ def study_config(n: int, lines: list[str] | None, network: Path) -> dict:
             "paper": {"enabled": False},
         }
     )
+    if ds is not None:
+        cfg["track_options"] = {**(cfg.get("track_options") or {}), "ds": ds}
     return cfg
 
 
@@ -112,7 +116,9 @@ def run_study(wd: Path, cfg: dict, cores: int = 2) -> dict:
     cleared = clear_numba_cache()
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    proc = subprocess.Popen(cmd, cwd=wd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = subprocess.Popen(
+        cmd, cwd=wd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
     mon = RssMonitor(proc.pid)
     mon.start()
     out, _ = proc.communicate()
@@ -162,6 +168,7 @@ def main(argv=None) -> int:
     ap.add_argument("--only", choices=("main", "half_lines", "half_n"), action="append")
     ap.add_argument("--network", type=Path, default=SHARED)
     ap.add_argument("--n", type=int, default=512)
+    ap.add_argument("--ds", type=float, help="station step (m; default the config's)")
     ap.add_argument("--keep", type=Path, help="run the studies in this folder (kept)")
     args = ap.parse_args(argv)
     if not args.network.exists():
@@ -182,10 +189,14 @@ def main(argv=None) -> int:
             if case == "half_lines":
                 all_lines = out.get("main", {}).get("lines") or _lines(args.network)
                 lines = all_lines[::2]
-            cfg = study_config(n, lines if case == "half_lines" else None, args.network)
-            print(f"{case}: n = {n}, lines = {lines if case == 'half_lines' else 'all'}", flush=True)
+            cfg = study_config(n, lines if case == "half_lines" else None, args.network, args.ds)
+            print(
+                f"{case}: n = {n}, lines = {lines if case == 'half_lines' else 'all'}", flush=True
+            )
             res = summarise(run_study(wd, cfg), ns)
-            res["lines"] = sorted({_line_of(wd, t) for t in res["track_names"]})
+            from railslosh.study.config import track_lines
+
+            res["lines"] = list(dict.fromkeys(track_lines(cfg).values()))
             out[case] = res
             print(json.dumps({k: v for k, v in res.items() if k != "track_names"}, indent=1))
     if "main" in out:
@@ -197,7 +208,11 @@ def main(argv=None) -> int:
         out["scaling"] = {**scaling, "target": 2.2}
         out["targets"] = {
             "wall_s": {"value": m["wall_s"], "target": 600, "met": m["wall_s"] <= 600},
-            "peak_rss_gib": {"value": m["peak_rss_gib"], "target": 3, "met": m["peak_rss_gib"] <= 3},
+            "peak_rss_gib": {
+                "value": m["peak_rss_gib"],
+                "target": 3,
+                "met": m["peak_rss_gib"] <= 3,
+            },
             "wall_over_engine": {
                 "value": m["wall_over_engine"],
                 "target": 3,
@@ -213,16 +228,11 @@ def main(argv=None) -> int:
 
 
 def _lines(network: Path) -> list[str]:
-    from railslosh.track import network as net
+    """The lines the study's selection keeps, in the expansion's order."""
+    from railslosh.track.network import read_network
 
-    return sorted({t.line for t in net.expand(network, {}).tracks})
-
-
-def _line_of(wd: Path, track: str) -> str:
-    import xarray as xr
-
-    with xr.open_dataset(wd / "results" / STUDY / track / "track.nc") as ds:
-        return str(ds.attrs.get("line_name", ds.attrs.get("name", track)))
+    net = read_network(network, SELECT)
+    return list(dict.fromkeys(t.line for t in net.tracks))
 
 
 def _cpu() -> dict:
@@ -234,7 +244,12 @@ def _cpu() -> dict:
         if line.startswith("flags") and not flags:
             flags = line
     isa = "avx512" if "avx512f" in flags else "avx2" if "avx2" in flags else "other"
-    return {"model": model, "isa": isa, "cores": os.cpu_count(), "python": platform.python_version()}
+    return {
+        "model": model,
+        "isa": isa,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+    }
 
 
 if __name__ == "__main__":
