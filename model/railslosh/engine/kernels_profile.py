@@ -31,7 +31,7 @@ from railslosh.engine.profile_constants import KINK_TOL
 from railslosh.engine.sources import cache_ok, digest
 
 INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "isa.py", "profile_constants.py")
-DEPENDS = "48985e45fb20f58b"
+DEPENDS = "9e12852fc8f075e1"
 _CACHE = cache_ok(__name__, INLINES, DEPENDS)
 BLOCK = 64
 B = BLOCK
@@ -115,16 +115,37 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc)
 
 
 @numba.njit(error_model="numpy")
+def _advance(y, l, r, k, t, dt, j, ta, tb, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc):  # noqa: E741
+    """The scalar path of lane l's interval advance at t (the numpy reference's loop): a
+    second crossing in one step (rounding), with its kink check."""
+    K = sig.shape[1]
+    if t > tb[l] and j[l] < K - 2:
+        J = j[l] + 1
+        vJ = speed[r, J]
+        a_lo = vJ * vJ - speed[r, J - 1] ** 2
+        a_hi = speed[r, J + 1] ** 2 - vJ * vJ
+        if kinked[J] or abs(a_hi - a_lo) > KINK_TOL * (abs(a_lo) + abs(a_hi)):
+            _kink(y, l, r, J, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
+                  mode, tq, tc, tp, tval, kinked, Rc)  # fmt: skip
+        j[l] += 1
+        ta[l] = tb[l]
+        tb[l] = ta[l] + 2.0 * ds / (speed[r, j[l]] + speed[r, j[l] + 1])
+
+
+@numba.njit(error_model="numpy")
 def _block(
-    r0, nl, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half, W,
-    y0, e, ah, al, bos, bins, mx, mn,
+    r0, nl, t_ns, t_m, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h,
+    Dt, half, W, y0, e, ah, al, bos, bins, mx, mn,
 ):  # fmt: skip
+    """One block of lanes; ns and m (the states and inputs) are the dimensions of the empty
+    tag arrays t_ns, t_m: compile-time constants, so that each shape compiles to its own
+    kernel with the state and input loops unrolled around contiguous lane loops."""
     _prefer_wide_vectors()
-    ns = y0.shape[0]
-    m = Dt.shape[0]
+    ns, m = t_ns.ndim, t_m.ndim
     nsig = sig.shape[0]
     K = sig.shape[1]
-    y = np.empty((ns, B))
+    ne = tq.shape[0]
+    y = np.zeros((ns, B))
     j = np.zeros(B, dtype=np.int64)
     ta = np.zeros(B)
     tb = np.zeros(B)
@@ -133,6 +154,12 @@ def _block(
     s_pp = np.zeros(B)
     vel = np.zeros(B)
     acc = np.zeros(B)
+    tt = np.zeros(B)
+    th = np.zeros(B)
+    cross = np.zeros(B, dtype=np.bool_)
+    need = np.zeros(B, dtype=np.bool_)
+    i0 = np.zeros(B, dtype=np.int64)
+    wi = np.zeros(B)
     val = np.zeros((nsig, B))
     u = np.zeros((m, B))
     wts = np.zeros((4, B))
@@ -146,51 +173,82 @@ def _block(
         for i in range(ns):
             y[i, l] = y0[i, r]
         tb[l] = 2.0 * ds / (speed[r, 0] + speed[r, 1])
+        acc[l] = (speed[r, 1] * speed[r, 1] - speed[r, 0] * speed[r, 0]) / (2.0 * ds)
         kmax = nsteps[r] if nsteps[r] > kmax else kmax
     for k in range(kmax + 1):
-        # 1. kinematics and the signals at s(t_k)
+        # 1. kinematics as selects: at most one crossing a step (dt <= ds / v_max); the
+        # crossing's kink test from the acceleration of the interval left (acc, the last
+        # step's) and of the one entered
+        n2 = 0
         for l in range(nl):  # noqa: E741 (lane)
             r = r0 + l
-            if k > nsteps[r]:
-                continue
             t = k * dt[r]
-            for _ in range(2):
-                if t > tb[l] and j[l] < K - 2:
-                    J = j[l] + 1  # (a call with arrays costs their reference counts:
-                    vJ = speed[r, J]  # only where the crossing has a kink)
-                    a_lo = vJ * vJ - speed[r, J - 1] ** 2
-                    a_hi = speed[r, J + 1] ** 2 - vJ * vJ
-                    if kinked[J] or abs(a_hi - a_lo) > KINK_TOL * (abs(a_lo) + abs(a_hi)):
-                        _kink(y, l, r, J, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
-                              mode, tq, tc, tp, tval, kinked, Rc)  # fmt: skip
-                    j[l] += 1
-                    ta[l] = tb[l]
-                    tb[l] = ta[l] + 2.0 * ds / (speed[r, j[l]] + speed[r, j[l] + 1])
+            tt[l] = t
+            jl = j[l]
+            tbl = tb[l]
+            adv = (t > tbl) & (jl < K - 2)
+            jn = jl + 1 if adv else jl
+            va = speed[r, jn]
+            vb = speed[r, jn + 1]
+            tal = tbl if adv else ta[l]
+            tbn = tal + 2.0 * ds / (va + vb)
+            tbl = tbn if adv else tbl
+            j[l] = jn
+            ta[l] = tal
+            tb[l] = tbl
+            a = (vb * vb - va * va) / (2.0 * ds)
+            ap = acc[l]
+            kink_a = abs(a - ap) > KINK_TOL * (abs(ap) + abs(a))
+            cross[l] = adv & (k <= nsteps[r])
+            need[l] = cross[l] & (kinked[jn] | kink_a)
+            th[l] = (tal - (k - 1) * dt[r]) / dt[r]
+            acc[l] = a
+            n2 += (t > tbl) & (jn < K - 2)
+        # the kink corrections, out of line (genuine kinks only: rare)
+        for l in range(nl):  # noqa: E741 (lane)
+            if need[l]:
+                _kink(y, l, r0 + l, j[l], th[l], speed, ds, sig, mode, tq, tc, tp, tval,
+                      kinked, Rc)  # fmt: skip
+        if n2 > 0:  # a second crossing in one step (rounding): the scalar path
+            for l in range(nl):  # noqa: E741 (lane)
+                r = r0 + l
+                if k <= nsteps[r] and tt[l] > tb[l] and j[l] < K - 2:
+                    _advance(y, l, r, k, tt[l], dt, j, ta, tb, speed, ds, sig, mode, tq, tc,
+                             tp, tval, kinked, Rc)  # fmt: skip
+                    jj = j[l]
+                    acc[l] = (speed[r, jj + 1] ** 2 - speed[r, jj] ** 2) / (2.0 * ds)
+        for l in range(nl):  # noqa: E741 (lane)
+            r = r0 + l
             jj = j[l]
             va = speed[r, jj]
-            vb = speed[r, jj + 1]
-            a = (vb * vb - va * va) / (2.0 * ds)
-            tau = t - ta[l]
+            a = acc[l]
+            tau = tt[l] - ta[l]
             tau = 0.0 if tau < 0.0 else tau
             dur = tb[l] - ta[l]
             tau = dur if tau > dur else tau
             v = va + a * tau
             vel[l] = 0.0 if v < 0.0 else v
-            acc[l] = a
             sg = jj + (va * tau + 0.5 * a * tau * tau) / ds
             sg = jj + 1.0 if sg > jj + 1.0 else sg
-            s_pp[l] = s_prev[l]
-            s_prev[l] = s_cur[l]
-            s_cur[l] = sg
-            i0 = int(np.floor(sg))
-            i0 = K - 2 if i0 > K - 2 else i0
-            w = sg - i0
-            for c in range(nsig):
-                lo = sig[c, i0]
-                if mode[c] == 0:
-                    val[c, l] = lo + w * (sig[c, i0 + 1] - lo)
-                else:
-                    val[c, l] = lo
+            ok = k <= nsteps[r]
+            sp = s_prev[l]
+            sc = s_cur[l]
+            s_pp[l] = sp if ok else s_pp[l]
+            s_prev[l] = sc if ok else sp
+            s_cur[l] = sg if ok else sc
+            ii = int(np.floor(sg))
+            ii = K - 2 if ii > K - 2 else ii
+            i0[l] = ii
+            wi[l] = sg - ii
+        # the signals at s(t_k), gathered into lane rows
+        for c in range(nsig):
+            if mode[c] == 0:
+                for l in range(nl):  # noqa: E741 (lane)
+                    lo = sig[c, i0[l]]
+                    val[c, l] = lo + wi[l] * (sig[c, i0[l] + 1] - lo)
+            else:
+                for l in range(nl):  # noqa: E741 (lane)
+                    val[c, l] = sig[c, i0[l]]
         # 2. inputs, force, extremes, state update: lane loops innermost, contiguous and
         # branch-free (vectorised); each lane's operations in the numpy reference's order.
         # A lane past its run's end keeps computing (finite, unused) but not its extremes.
@@ -202,7 +260,7 @@ def _block(
         for q in range(m):
             for l in range(nl):  # noqa: E741 (lane)
                 u[q, l] = 0.0
-        for ie in range(tq.shape[0]):
+        for ie in range(ne):
             q = tq[ie]
             c = tc[ie]
             p = tp[ie]
@@ -259,8 +317,8 @@ def _block(
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
 def profile_blocks(
-    speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half, W, y0, e,
-    ah, al, bos, tgt, scratch, res, mx, mn,
+    t_ns, t_m, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half,
+    W, y0, e, ah, al, bos, tgt, scratch, res, mx, mn,
 ):  # fmt: skip
     """All runs, blocks of B in parallel: res (N, 2, n_out) += the blocks' bins summed into
     their targets; mx, mn (N,) the extremes of the right force."""
@@ -271,8 +329,8 @@ def profile_blocks(
         r0 = ib * B
         nl = n - r0 if n - r0 < B else B
         _block(
-            r0, nl, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt,
-            half, W, y0, e, ah, al, bos, scratch[t], mx, mn,
+            r0, nl, t_ns, t_m, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P,
+            h, Dt, half, W, y0, e, ah, al, bos, scratch[t], mx, mn,
         )  # fmt: skip
         _reduce(scratch[t], tgt, res, r0)
 
@@ -289,8 +347,10 @@ def stream(co, pexc, g, bin_of_step, n_bins, targets=None, n_out=None):
     c = np.ascontiguousarray
     old = numba.set_parallel_chunksize(1)
     try:
+        ns, m = co["y0"].shape[0], co["Dt"].shape[0]
         profile_blocks(
-            c(g.speed), float(g.ds), c(g.dt), c(g.n_steps, dtype=np.int64),
+            np.empty((0,) * ns), np.empty((0,) * m), c(g.speed), float(g.ds), c(g.dt),
+            c(g.n_steps, dtype=np.int64),
             c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), co["t_q"], co["t_c"],
             co["t_p"], c(co["t_val"]), c(co["kinked"]), c(co["kink"]), c(co["P"]), c(co["h"]),
             c(co["Dt"]), c(co["half"]), c(co["W"]),

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railslosh.engine.profile_constants import KINK_TOL
+from railslosh.engine.profile_constants import KINK_FLOOR, KINK_REL, KINK_TOL
 from railslosh.errors import ParameterError
 
 
@@ -209,8 +209,13 @@ def chebyshev(c: np.ndarray, theta: np.ndarray) -> np.ndarray:
     return 0.5 * x2 * b1 - b2 + c[0]
 
 
-def kinked_stations(pexc, ds) -> np.ndarray:
-    """(K,) bool: the stations where a linear signal that drives an input has a kink."""
+def kinked_stations(pexc, ds, rel: float = KINK_REL, floor: float = KINK_FLOOR) -> np.ndarray:
+    """(K,) bool: the stations where a linear signal that drives an input has a genuine kink:
+    its slope jumps by more than ``rel`` of the larger of the slopes either side AND by more
+    than ``floor`` of the signal's largest slope (docs/engine.md, "The kink criterion").  The
+    O(ds) slope changes of a smooth signal fail the first test; their effect is of the
+    O(dt^2) order of the time sampling the scheme has anyway.  ``rel=0, floor=KINK_TOL``:
+    every slope change above rounding (the reference of that measurement)."""
     S = pexc.signals
     K = S.shape[1]
     out = np.zeros(K, dtype=bool)
@@ -220,8 +225,14 @@ def kinked_stations(pexc, ds) -> np.ndarray:
             continue
         d = np.diff(S[c]) / ds
         jump = np.abs(np.diff(d))
-        out[1:-1] |= jump > KINK_TOL * max(np.abs(d).max(), 1e-300)
+        local = np.maximum(np.abs(d[:-1]), np.abs(d[1:]))
+        out[1:-1] |= (jump > rel * local) & (jump > floor * max(np.abs(d).max(), 1e-300))
     return out
+
+
+def kinked_stations_all(pexc, ds) -> np.ndarray:
+    """Every slope change above rounding (the criterion before issue 22's cost work)."""
+    return kinked_stations(pexc, ds, rel=0.0, floor=KINK_TOL)
 
 
 def accel_changes(a_lo, a_hi):
