@@ -167,6 +167,12 @@ def _block(
     fr = np.zeros(B)
     pr = np.zeros(B)
     pl = np.zeros(B)
+    mlo = np.zeros(B)
+    mhi = np.zeros(B)
+    acr = np.zeros(B)
+    acl = np.zeros(B)
+    cur = np.full(B, -1, dtype=np.int64)
+    flush = np.zeros(B, dtype=np.bool_)
     kmax = 0
     for l in range(nl):  # noqa: E741 (lane)
         r = r0 + l
@@ -295,12 +301,48 @@ def _block(
         for i in range(ns):
             for l in range(nl):  # noqa: E741 (lane)
                 y[i, l] = yn[i, l]
-        # 3. the previous sample's stretch (needs s(t_k)), then this sample's powers
+        # 3. the previous sample's stretch (needs s(t_k)), then this sample's powers.  A
+        # stretch whose cells lie in the lane's current bin is summed in the lane's row
+        # (select, vectorised); the others (a change of bin: rare) flush it and go to the bins
+        nflush = 0
         for l in range(nl):  # noqa: E741 (lane)
             r = r0 + l
-            if k >= 1 and k <= nsteps[r]:
-                m_lo = s_prev[l] - 0.5 if k == 1 else 0.5 * (s_pp[l] + s_prev[l])
-                _stretch(bins, l, bos, K, m_lo, 0.5 * (s_prev[l] + s_cur[l]), pr[l], pl[l])
+            go = (k >= 1) & (k <= nsteps[r])
+            m_lo = s_prev[l] - 0.5 if k == 1 else 0.5 * (s_pp[l] + s_prev[l])
+            m_hi = 0.5 * (s_prev[l] + s_cur[l])
+            mlo[l] = m_lo
+            mhi[l] = m_hi
+            jl = int(np.floor(m_lo + 0.5))
+            jl = 0 if jl < 0 else jl
+            jl = K - 1 if jl > K - 1 else jl
+            jh = jl + 1 if jl + 1 < K else K - 1
+            edge = jl + 0.5
+            w_lo = (m_hi if m_hi < edge else edge) - m_lo
+            w_hi = m_hi - edge
+            wh = w_hi if w_hi > 0.0 else 0.0
+            cb = cur[l]
+            same = (bos[jl] == cb) & ((wh == 0.0) | (bos[jh] == cb))
+            w = w_lo + wh
+            add = go & same
+            acr[l] = acr[l] + (w * pr[l] if add else 0.0)
+            acl[l] = acl[l] + (w * pl[l] if add else 0.0)
+            fl = go & ~same
+            flush[l] = fl
+            nflush += fl
+        if nflush > 0:
+            for l in range(nl):  # noqa: E741 (lane)
+                if flush[l]:
+                    cb = cur[l]
+                    if cb >= 0:
+                        bins[l, 0, cb] += acr[l]
+                        bins[l, 1, cb] += acl[l]
+                    acr[l] = 0.0
+                    acl[l] = 0.0
+                    _stretch(bins, l, bos, K, mlo[l], mhi[l], pr[l], pl[l])
+                    jc = int(np.floor(mhi[l] + 0.5))
+                    jc = 0 if jc < 0 else jc
+                    jc = K - 1 if jc > K - 1 else jc
+                    cur[l] = bos[jc]
         for l in range(nl):  # noqa: E741 (lane)
             r = r0 + l
             x = fr[l]
@@ -313,6 +355,11 @@ def _block(
             if k == nsteps[r]:
                 m_lo = s_cur[l] - 0.5 if k == 0 else 0.5 * (s_prev[l] + s_cur[l])
                 _stretch(bins, l, bos, K, m_lo, s_cur[l] + 0.5, pr[l], pl[l])
+    for l in range(nl):  # noqa: E741 (lane)
+        cb = cur[l]
+        if cb >= 0:
+            bins[l, 0, cb] += acr[l]
+            bins[l, 1, cb] += acl[l]
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
