@@ -7,10 +7,12 @@ which inlines them: a leaf, it imports nothing)."""
 #: changes are rounding: their corrections would be rounding too)
 KINK_TOL = 1e-9
 
-#: a station is a genuine kink of a linear signal where its slope jumps by more than
-#: KINK_REL of the larger slope either side (design element ends: 1 or more) and by more than
-#: KINK_FLOOR of the signal's largest slope (not a wiggle near a zero of the slope); the
-#: smooth slope changes of OSM curvature (ds / L ~ 1e-2) are left to the time sampling
-#: (docs/engine.md, "The kink criterion", measured)
-KINK_REL = 0.25
-KINK_FLOOR = 1e-3
+#: the kink criterion of :func:`railslosh.engine.profile.kinked_stations`: a station is a kink
+#: of a linear signal where its slope jumps by more than KINK_REL of the larger slope either
+#: side and by more than KINK_FLOOR of the signal's largest slope.  Measured on the OSM Kremser
+#: Bahn (docs/engine.md, "The kink criterion"): skipping the smooth O(ds) slope changes costs
+#: an error in proportion to the changes skipped (KINK_REL 0.25: 2e-3 of the force range
+#: against 2e-6 with every change corrected), so the default corrects every slope change
+#: above rounding (KINK_REL 0, KINK_FLOOR = KINK_TOL: exact for the piecewise-linear input)
+KINK_REL = 0.0
+KINK_FLOOR = KINK_TOL
