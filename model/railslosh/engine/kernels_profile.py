@@ -65,7 +65,7 @@ def _stretch(bins, l, bos, K, m_lo, m_hi, pr, pl):  # noqa: E741 (lane)
 
 
 @numba.njit(error_model="numpy")
-def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc):  # noqa: E741
+def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc, du):  # noqa: E741
     """y[:, l] += R(theta) du: the kink correction of lane l's crossing of station J at the
     fraction theta of the step (:func:`railslosh.engine.profile.kink_correction`, its
     operations), where a signal has a kink at J or the acceleration changes."""
@@ -84,7 +84,8 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc)
     theta = 1.0 if theta > 1.0 else theta
     x2 = 2.0 * (2.0 * theta - 1.0)
     m = Rc.shape[2]
-    du = np.zeros(m)
+    for q in range(m):
+        du[q] = 0.0
     for e in range(tq.shape[0]):
         c = tc[e]
         if mode[c] != 0:
@@ -109,13 +110,13 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc)
         for i in range(ns):
             b1 = 0.0
             b2 = 0.0
-            for k in range(Rc.shape[0] - 1, 0, -1):
-                b1, b2 = x2 * b1 - b2 + Rc[k, i, q, r], b1
-            y[i, l] += (0.5 * x2 * b1 - b2 + Rc[0, i, q, r]) * du[q]
+            for k in range(Rc.shape[3] - 1, 0, -1):  # (Rc (N, n, m, degree + 1): contiguous)
+                b1, b2 = x2 * b1 - b2 + Rc[r, i, q, k], b1
+            y[i, l] += (0.5 * x2 * b1 - b2 + Rc[r, i, q, 0]) * du[q]
 
 
 @numba.njit(error_model="numpy")
-def _advance(y, l, r, k, t, dt, j, ta, tb, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc):  # noqa: E741
+def _advance(y, l, r, k, t, dt, j, ta, tb, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc, du):  # noqa: E741, E501
     """The scalar path of lane l's interval advance at t (the numpy reference's loop): a
     second crossing in one step (rounding), with its kink check."""
     K = sig.shape[1]
@@ -126,7 +127,7 @@ def _advance(y, l, r, k, t, dt, j, ta, tb, speed, ds, sig, mode, tq, tc, tp, tva
         a_hi = speed[r, J + 1] ** 2 - vJ * vJ
         if kinked[J] or abs(a_hi - a_lo) > KINK_TOL * (abs(a_lo) + abs(a_hi)):
             _kink(y, l, r, J, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
-                  mode, tq, tc, tp, tval, kinked, Rc)  # fmt: skip
+                  mode, tq, tc, tp, tval, kinked, Rc, du)  # fmt: skip
         j[l] += 1
         ta[l] = tb[l]
         tb[l] = ta[l] + 2.0 * ds / (speed[r, j[l]] + speed[r, j[l] + 1])
@@ -167,6 +168,7 @@ def _block(
     fr = np.zeros(B)
     pr = np.zeros(B)
     pl = np.zeros(B)
+    du = np.zeros(Rc.shape[2])
     mlo = np.zeros(B)
     mhi = np.zeros(B)
     acr = np.zeros(B)
@@ -214,13 +216,13 @@ def _block(
         for l in range(nl):  # noqa: E741 (lane)
             if need[l]:
                 _kink(y, l, r0 + l, j[l], th[l], speed, ds, sig, mode, tq, tc, tp, tval,
-                      kinked, Rc)  # fmt: skip
+                      kinked, Rc, du)  # fmt: skip
         if n2 > 0:  # a second crossing in one step (rounding): the scalar path
             for l in range(nl):  # noqa: E741 (lane)
                 r = r0 + l
                 if k <= nsteps[r] and tt[l] > tb[l] and j[l] < K - 2:
                     _advance(y, l, r, k, tt[l], dt, j, ta, tb, speed, ds, sig, mode, tq, tc,
-                             tp, tval, kinked, Rc)  # fmt: skip
+                             tp, tval, kinked, Rc, du)  # fmt: skip
                     jj = j[l]
                     acc[l] = (speed[r, jj + 1] ** 2 - speed[r, jj] ** 2) / (2.0 * ds)
         for l in range(nl):  # noqa: E741 (lane)
@@ -399,7 +401,8 @@ def stream(co, pexc, g, bin_of_step, n_bins, targets=None, n_out=None):
             np.empty((0,) * ns), np.empty((0,) * m), c(g.speed), float(g.ds), c(g.dt),
             c(g.n_steps, dtype=np.int64),
             c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), co["t_q"], co["t_c"],
-            co["t_p"], c(co["t_val"]), c(co["kinked"]), c(co["kink"]), c(co["P"]), c(co["h"]),
+            co["t_p"], c(co["t_val"]), c(co["kinked"]), c(np.transpose(co["kink"], (3, 1, 2, 0))),
+            c(co["P"]), c(co["h"]),
             c(co["Dt"]), c(co["half"]), c(co["W"]),
             c(co["y0"]), c(co["n"]), c(co["ah"]), c(co["al"]), c(bin_of_step, dtype=np.int64),
             tgt, scratch,
