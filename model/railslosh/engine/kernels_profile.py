@@ -83,7 +83,7 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc,
     theta = 0.0 if theta < 0.0 else theta
     theta = 1.0 if theta > 1.0 else theta
     x2 = 2.0 * (2.0 * theta - 1.0)
-    m = Rc.shape[2]
+    m = Rc.shape[3]
     for q in range(m):
         du[q] = 0.0
     for e in range(tq.shape[0]):
@@ -104,15 +104,36 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc,
             jw, wl, wh = 0.0, a_lo, a_hi
         q = tq[e]
         du[q] = tval[e, r] * (jw * sJ + v * (wh * d_hi - wl * d_lo)) + du[q]
-    for q in range(m):
-        if du[q] == 0.0:
-            continue
-        for i in range(ns):
-            b1 = 0.0
-            b2 = 0.0
-            for k in range(Rc.shape[3] - 1, 0, -1):  # (Rc (N, n, m, degree + 1): contiguous)
-                b1, b2 = x2 * b1 - b2 + Rc[r, i, q, k], b1
-            y[i, l] += (0.5 * x2 * b1 - b2 + Rc[r, i, q, 0]) * du[q]
+    # one Clenshaw recurrence for the state's rows of sum_q c_q du_q (linear in du: the
+    # series of R du), its 2 or 4 chains interleaved in registers; Rc (N, degree + 1, n, m)
+    # contiguous per run
+    p0 = p1 = p2 = p3 = 0.0
+    q0 = q1 = q2 = q3 = 0.0
+    for k in range(Rc.shape[1] - 1, -1, -1):
+        c0 = _cdu(Rc, r, k, 0, m, du)
+        c1 = _cdu(Rc, r, k, 1, m, du)
+        c2 = _cdu(Rc, r, k, 2, m, du) if ns > 2 else 0.0
+        c3 = _cdu(Rc, r, k, 3, m, du) if ns > 2 else 0.0
+        if k == 0:
+            y[0, l] += 0.5 * x2 * p0 - q0 + c0
+            y[1, l] += 0.5 * x2 * p1 - q1 + c1
+            if ns > 2:
+                y[2, l] += 0.5 * x2 * p2 - q2 + c2
+                y[3, l] += 0.5 * x2 * p3 - q3 + c3
+        else:
+            p0, q0 = x2 * p0 - q0 + c0, p0
+            p1, q1 = x2 * p1 - q1 + c1, p1
+            p2, q2 = x2 * p2 - q2 + c2, p2
+            p3, q3 = x2 * p3 - q3 + c3, p3
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _cdu(Rc, r, k, i, m, du):
+    """sum_q Rc[r, k, i, q] du[q], q in order."""
+    c = Rc[r, k, i, 0] * du[0]
+    for q in range(1, m):
+        c = Rc[r, k, i, q] * du[q] + c
+    return c
 
 
 @numba.njit(error_model="numpy")
@@ -168,7 +189,7 @@ def _block(
     fr = np.zeros(B)
     pr = np.zeros(B)
     pl = np.zeros(B)
-    du = np.zeros(Rc.shape[2])
+    du = np.zeros(Rc.shape[3])
     mlo = np.zeros(B)
     mhi = np.zeros(B)
     acr = np.zeros(B)
@@ -401,7 +422,7 @@ def stream(co, pexc, g, bin_of_step, n_bins, targets=None, n_out=None):
             np.empty((0,) * ns), np.empty((0,) * m), c(g.speed), float(g.ds), c(g.dt),
             c(g.n_steps, dtype=np.int64),
             c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), co["t_q"], co["t_c"],
-            co["t_p"], c(co["t_val"]), c(co["kinked"]), c(np.transpose(co["kink"], (3, 1, 2, 0))),
+            co["t_p"], c(co["t_val"]), c(co["kinked"]), c(np.transpose(co["kink"], (3, 0, 1, 2))),
             c(co["P"]), c(co["h"]),
             c(co["Dt"]), c(co["half"]), c(co["W"]),
             c(co["y0"]), c(co["n"]), c(co["ah"]), c(co["al"]), c(bin_of_step, dtype=np.int64),
