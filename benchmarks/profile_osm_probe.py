@@ -2,7 +2,12 @@
 nearly every station): the Kremser Bahn of ``../shared/tracks/osm-st-poelten``, 256 runs at
 speed profiles from its limits, against the constant-speed engine at the runs' mean speeds
 (docs/engine.md, "Cost").  ``python benchmarks/profile_osm_probe.py [ds] [kink_rel kink_floor]``:
-the optional kink criterion (engine.profile.kinked_stations) replaces the default."""
+the optional kink criterion (engine.profile.kinked_stations) replaces the default.
+
+``python benchmarks/profile_osm_probe.py --kink-error [n_runs]`` (~5 min, numpy reference):
+the right-wheel force of the first runs under several kink criteria against the same input
+(signals interpolated linearly, v^2 linear) at ds / 4 and dt / 4 with every kink corrected,
+at the coarse time samples (docs/engine.md, "The kink criterion")."""
 
 import sys
 import time
@@ -18,7 +23,53 @@ ROOT = Path(__file__).resolve().parents[1]
 TRACK = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geojson"
 
 
+CRITERIA = ((0.0, 1e-9), (0.01, 1e-4), (0.05, 1e-4), (0.1, 1e-4), (0.25, 1e-3), (1e9, 1e9))
+
+
+def kink_error(n_runs=2, ds=0.5):
+    from dataclasses import replace
+
+    from railslosh import dynamics
+    from railslosh.simulation import profile as sp
+    from railslosh.simulation.setup import prepare_batch
+
+    trk = load_track(TRACK, line_name="Kremser Bahn", ds=ds, cant="design_rule")
+    f = np.random.default_rng(1).uniform(0.8, 1.05, n_runs)
+    prof = speed_profile(trk, speed_factor=f, max_speed=100 / 3.6, acceleration=0.15, braking=0.35)
+    bp = prepare_batch(trk, {"fill_level": np.full(n_runs, 0.6)}, speed_profile=prof)
+    pr, n = bp.profile, bp.system.n_runs
+    system, disc = sp.take(bp.system, pr.idx, n), sp.take(bp.disc, pr.idx, n)
+    x0, pexc, g = bp.x0[pr.idx], pr.excitation, pr.grid
+    base = ep.kinked_stations
+    K = pexc.signals.shape[1]
+    xf = np.arange(4 * (K - 1) + 1) / 4.0
+    sig = np.stack(
+        [
+            np.interp(xf, np.arange(K), s)
+            if mode == 0
+            else s[np.minimum(np.arange(xf.size) // 4, K - 1)]
+            for s, mode in zip(pexc.signals, pexc.mode, strict=True)
+        ]
+    )
+    vf = np.sqrt(np.stack([np.interp(xf, np.arange(K), v * v) for v in g.speed]))
+    gf = ep.ProfileGrid(vf, ds / 4, g.running_time, 4 * g.n_steps, g.dt / 4)
+    ep.kinked_stations = lambda p, d: base(p, d, rel=0.0, floor=1e-9)
+    ref = ep.history_profile(
+        system, dynamics.discretise(system, gf.dt, "foh"), x0, replace(pexc, signals=sig), gf
+    )["force_right"][:, ::4]
+    rng = np.nanmax(ref, axis=1) - np.nanmin(ref, axis=1)
+    print("speed factors", f, "force ranges kN", rng / 1e3)
+    for rel, floor in CRITERIA:
+        ep.kinked_stations = lambda p, d, rel=rel, floor=floor: base(p, d, rel=rel, floor=floor)
+        F = ep.history_profile(system, disc, x0, pexc, g)["force_right"][:, : ref.shape[1]]
+        e = np.nanmax(np.abs(F - ref), axis=1) / rng
+        print(f"rel {rel:g} floor {floor:g}: {ep.kinked_stations(pexc, ds).sum()} kinked, error", e)
+    ep.kinked_stations = base
+
+
 def main(argv):
+    if len(argv) > 1 and argv[1] == "--kink-error":
+        return kink_error(int(argv[2]) if len(argv) > 2 else 2)
     ds = float(argv[1]) if len(argv) > 1 else 0.5
     if len(argv) > 3:
         rel, floor = float(argv[2]), float(argv[3])
