@@ -31,7 +31,7 @@ from railslosh.engine.profile_constants import KINK_TOL
 from railslosh.engine.sources import cache_ok, digest
 
 INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "isa.py", "profile_constants.py")
-DEPENDS = "48985e45fb20f58b"
+DEPENDS = "6517115d0fe1bd5c"
 _CACHE = cache_ok(__name__, INLINES, DEPENDS)
 BLOCK = 64
 B = BLOCK
@@ -65,7 +65,7 @@ def _stretch(bins, l, bos, K, m_lo, m_hi, pr, pl):  # noqa: E741 (lane)
 
 
 @numba.njit(error_model="numpy")
-def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc):  # noqa: E741
+def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc, du):  # noqa: E741
     """y[:, l] += R(theta) du: the kink correction of lane l's crossing of station J at the
     fraction theta of the step (:func:`railslosh.engine.profile.kink_correction`, its
     operations), where a signal has a kink at J or the acceleration changes."""
@@ -83,8 +83,9 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc)
     theta = 0.0 if theta < 0.0 else theta
     theta = 1.0 if theta > 1.0 else theta
     x2 = 2.0 * (2.0 * theta - 1.0)
-    m = Rc.shape[2]
-    du = np.zeros(m)
+    m = Rc.shape[3]
+    for q in range(m):
+        du[q] = 0.0
     for e in range(tq.shape[0]):
         c = tc[e]
         if mode[c] != 0:
@@ -103,28 +104,70 @@ def _kink(y, l, r, J, theta, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc)
             jw, wl, wh = 0.0, a_lo, a_hi
         q = tq[e]
         du[q] = tval[e, r] * (jw * sJ + v * (wh * d_hi - wl * d_lo)) + du[q]
-    for q in range(m):
-        if du[q] == 0.0:
-            continue
-        for i in range(ns):
-            b1 = 0.0
-            b2 = 0.0
-            for k in range(Rc.shape[0] - 1, 0, -1):
-                b1, b2 = x2 * b1 - b2 + Rc[k, i, q, r], b1
-            y[i, l] += (0.5 * x2 * b1 - b2 + Rc[0, i, q, r]) * du[q]
+    # one Clenshaw recurrence for the state's rows of sum_q c_q du_q (linear in du: the
+    # series of R du), its 2 or 4 chains interleaved in registers; Rc (N, degree + 1, n, m)
+    # contiguous per run
+    p0 = p1 = p2 = p3 = 0.0
+    q0 = q1 = q2 = q3 = 0.0
+    for k in range(Rc.shape[1] - 1, -1, -1):
+        c0 = _cdu(Rc, r, k, 0, m, du)
+        c1 = _cdu(Rc, r, k, 1, m, du)
+        c2 = _cdu(Rc, r, k, 2, m, du) if ns > 2 else 0.0
+        c3 = _cdu(Rc, r, k, 3, m, du) if ns > 2 else 0.0
+        if k == 0:
+            y[0, l] += 0.5 * x2 * p0 - q0 + c0
+            y[1, l] += 0.5 * x2 * p1 - q1 + c1
+            if ns > 2:
+                y[2, l] += 0.5 * x2 * p2 - q2 + c2
+                y[3, l] += 0.5 * x2 * p3 - q3 + c3
+        else:
+            p0, q0 = x2 * p0 - q0 + c0, p0
+            p1, q1 = x2 * p1 - q1 + c1, p1
+            p2, q2 = x2 * p2 - q2 + c2, p2
+            p3, q3 = x2 * p3 - q3 + c3, p3
+
+
+@numba.njit(inline="always", error_model="numpy")
+def _cdu(Rc, r, k, i, m, du):
+    """sum_q Rc[r, k, i, q] du[q], q in order."""
+    c = Rc[r, k, i, 0] * du[0]
+    for q in range(1, m):
+        c = Rc[r, k, i, q] * du[q] + c
+    return c
+
+
+@numba.njit(error_model="numpy")
+def _advance(y, l, r, k, t, dt, j, ta, tb, speed, ds, sig, mode, tq, tc, tp, tval, kinked, Rc, du):  # noqa: E741, E501
+    """The scalar path of lane l's interval advance at t (the numpy reference's loop): a
+    second crossing in one step (rounding), with its kink check."""
+    K = sig.shape[1]
+    if t > tb[l] and j[l] < K - 2:
+        J = j[l] + 1
+        vJ = speed[r, J]
+        a_lo = vJ * vJ - speed[r, J - 1] ** 2
+        a_hi = speed[r, J + 1] ** 2 - vJ * vJ
+        if kinked[J] or abs(a_hi - a_lo) > KINK_TOL * (abs(a_lo) + abs(a_hi)):
+            _kink(y, l, r, J, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
+                  mode, tq, tc, tp, tval, kinked, Rc, du)  # fmt: skip
+        j[l] += 1
+        ta[l] = tb[l]
+        tb[l] = ta[l] + 2.0 * ds / (speed[r, j[l]] + speed[r, j[l] + 1])
 
 
 @numba.njit(error_model="numpy")
 def _block(
-    r0, nl, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half, W,
-    y0, e, ah, al, bos, bins, mx, mn,
+    r0, nl, t_ns, t_m, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h,
+    Dt, half, W, y0, e, ah, al, bos, bins, mx, mn,
 ):  # fmt: skip
+    """One block of lanes; ns and m (the states and inputs) are the dimensions of the empty
+    tag arrays t_ns, t_m: compile-time constants, so that each shape compiles to its own
+    kernel with the state and input loops unrolled around contiguous lane loops."""
     _prefer_wide_vectors()
-    ns = y0.shape[0]
-    m = Dt.shape[0]
+    ns, m = t_ns.ndim, t_m.ndim
     nsig = sig.shape[0]
     K = sig.shape[1]
-    y = np.empty((ns, B))
+    ne = tq.shape[0]
+    y = np.zeros((ns, B))
     j = np.zeros(B, dtype=np.int64)
     ta = np.zeros(B)
     tb = np.zeros(B)
@@ -133,6 +176,12 @@ def _block(
     s_pp = np.zeros(B)
     vel = np.zeros(B)
     acc = np.zeros(B)
+    tt = np.zeros(B)
+    th = np.zeros(B)
+    cross = np.zeros(B, dtype=np.bool_)
+    need = np.zeros(B, dtype=np.bool_)
+    i0 = np.zeros(B, dtype=np.int64)
+    wi = np.zeros(B)
     val = np.zeros((nsig, B))
     u = np.zeros((m, B))
     wts = np.zeros((4, B))
@@ -140,57 +189,95 @@ def _block(
     fr = np.zeros(B)
     pr = np.zeros(B)
     pl = np.zeros(B)
+    du = np.zeros(Rc.shape[3])
+    mlo = np.zeros(B)
+    mhi = np.zeros(B)
+    acr = np.zeros(B)
+    acl = np.zeros(B)
+    cur = np.full(B, -1, dtype=np.int64)
+    flush = np.zeros(B, dtype=np.bool_)
     kmax = 0
     for l in range(nl):  # noqa: E741 (lane)
         r = r0 + l
         for i in range(ns):
             y[i, l] = y0[i, r]
         tb[l] = 2.0 * ds / (speed[r, 0] + speed[r, 1])
+        acc[l] = (speed[r, 1] * speed[r, 1] - speed[r, 0] * speed[r, 0]) / (2.0 * ds)
         kmax = nsteps[r] if nsteps[r] > kmax else kmax
     for k in range(kmax + 1):
-        # 1. kinematics and the signals at s(t_k)
+        # 1. kinematics as selects: at most one crossing a step (dt <= ds / v_max); the
+        # crossing's kink test from the acceleration of the interval left (acc, the last
+        # step's) and of the one entered
+        n2 = 0
         for l in range(nl):  # noqa: E741 (lane)
             r = r0 + l
-            if k > nsteps[r]:
-                continue
             t = k * dt[r]
-            for _ in range(2):
-                if t > tb[l] and j[l] < K - 2:
-                    J = j[l] + 1  # (a call with arrays costs their reference counts:
-                    vJ = speed[r, J]  # only where the crossing has a kink)
-                    a_lo = vJ * vJ - speed[r, J - 1] ** 2
-                    a_hi = speed[r, J + 1] ** 2 - vJ * vJ
-                    if kinked[J] or abs(a_hi - a_lo) > KINK_TOL * (abs(a_lo) + abs(a_hi)):
-                        _kink(y, l, r, J, (tb[l] - (k - 1) * dt[r]) / dt[r], speed, ds, sig,
-                              mode, tq, tc, tp, tval, kinked, Rc)  # fmt: skip
-                    j[l] += 1
-                    ta[l] = tb[l]
-                    tb[l] = ta[l] + 2.0 * ds / (speed[r, j[l]] + speed[r, j[l] + 1])
+            tt[l] = t
+            jl = j[l]
+            tbl = tb[l]
+            adv = (t > tbl) & (jl < K - 2)
+            jn = jl + 1 if adv else jl
+            va = speed[r, jn]
+            vb = speed[r, jn + 1]
+            tal = tbl if adv else ta[l]
+            tbn = tal + 2.0 * ds / (va + vb)
+            tbl = tbn if adv else tbl
+            j[l] = jn
+            ta[l] = tal
+            tb[l] = tbl
+            a = (vb * vb - va * va) / (2.0 * ds)
+            ap = acc[l]
+            kink_a = abs(a - ap) > KINK_TOL * (abs(ap) + abs(a))
+            cross[l] = adv & (k <= nsteps[r])
+            need[l] = cross[l] & (kinked[jn] | kink_a)
+            th[l] = (tal - (k - 1) * dt[r]) / dt[r]
+            acc[l] = a
+            n2 += (t > tbl) & (jn < K - 2)
+        # the kink corrections, out of line (genuine kinks only: rare)
+        for l in range(nl):  # noqa: E741 (lane)
+            if need[l]:
+                _kink(y, l, r0 + l, j[l], th[l], speed, ds, sig, mode, tq, tc, tp, tval,
+                      kinked, Rc, du)  # fmt: skip
+        if n2 > 0:  # a second crossing in one step (rounding): the scalar path
+            for l in range(nl):  # noqa: E741 (lane)
+                r = r0 + l
+                if k <= nsteps[r] and tt[l] > tb[l] and j[l] < K - 2:
+                    _advance(y, l, r, k, tt[l], dt, j, ta, tb, speed, ds, sig, mode, tq, tc,
+                             tp, tval, kinked, Rc, du)  # fmt: skip
+                    jj = j[l]
+                    acc[l] = (speed[r, jj + 1] ** 2 - speed[r, jj] ** 2) / (2.0 * ds)
+        for l in range(nl):  # noqa: E741 (lane)
+            r = r0 + l
             jj = j[l]
             va = speed[r, jj]
-            vb = speed[r, jj + 1]
-            a = (vb * vb - va * va) / (2.0 * ds)
-            tau = t - ta[l]
+            a = acc[l]
+            tau = tt[l] - ta[l]
             tau = 0.0 if tau < 0.0 else tau
             dur = tb[l] - ta[l]
             tau = dur if tau > dur else tau
             v = va + a * tau
             vel[l] = 0.0 if v < 0.0 else v
-            acc[l] = a
             sg = jj + (va * tau + 0.5 * a * tau * tau) / ds
             sg = jj + 1.0 if sg > jj + 1.0 else sg
-            s_pp[l] = s_prev[l]
-            s_prev[l] = s_cur[l]
-            s_cur[l] = sg
-            i0 = int(np.floor(sg))
-            i0 = K - 2 if i0 > K - 2 else i0
-            w = sg - i0
-            for c in range(nsig):
-                lo = sig[c, i0]
-                if mode[c] == 0:
-                    val[c, l] = lo + w * (sig[c, i0 + 1] - lo)
-                else:
-                    val[c, l] = lo
+            ok = k <= nsteps[r]
+            sp = s_prev[l]
+            sc = s_cur[l]
+            s_pp[l] = sp if ok else s_pp[l]
+            s_prev[l] = sc if ok else sp
+            s_cur[l] = sg if ok else sc
+            ii = int(np.floor(sg))
+            ii = K - 2 if ii > K - 2 else ii
+            i0[l] = ii
+            wi[l] = sg - ii
+        # the signals at s(t_k), gathered into lane rows
+        for c in range(nsig):
+            if mode[c] == 0:
+                for l in range(nl):  # noqa: E741 (lane)
+                    lo = sig[c, i0[l]]
+                    val[c, l] = lo + wi[l] * (sig[c, i0[l] + 1] - lo)
+            else:
+                for l in range(nl):  # noqa: E741 (lane)
+                    val[c, l] = sig[c, i0[l]]
         # 2. inputs, force, extremes, state update: lane loops innermost, contiguous and
         # branch-free (vectorised); each lane's operations in the numpy reference's order.
         # A lane past its run's end keeps computing (finite, unused) but not its extremes.
@@ -202,7 +289,7 @@ def _block(
         for q in range(m):
             for l in range(nl):  # noqa: E741 (lane)
                 u[q, l] = 0.0
-        for ie in range(tq.shape[0]):
+        for ie in range(ne):
             q = tq[ie]
             c = tc[ie]
             p = tp[ie]
@@ -237,12 +324,48 @@ def _block(
         for i in range(ns):
             for l in range(nl):  # noqa: E741 (lane)
                 y[i, l] = yn[i, l]
-        # 3. the previous sample's stretch (needs s(t_k)), then this sample's powers
+        # 3. the previous sample's stretch (needs s(t_k)), then this sample's powers.  A
+        # stretch whose cells lie in the lane's current bin is summed in the lane's row
+        # (select, vectorised); the others (a change of bin: rare) flush it and go to the bins
+        nflush = 0
         for l in range(nl):  # noqa: E741 (lane)
             r = r0 + l
-            if k >= 1 and k <= nsteps[r]:
-                m_lo = s_prev[l] - 0.5 if k == 1 else 0.5 * (s_pp[l] + s_prev[l])
-                _stretch(bins, l, bos, K, m_lo, 0.5 * (s_prev[l] + s_cur[l]), pr[l], pl[l])
+            go = (k >= 1) & (k <= nsteps[r])
+            m_lo = s_prev[l] - 0.5 if k == 1 else 0.5 * (s_pp[l] + s_prev[l])
+            m_hi = 0.5 * (s_prev[l] + s_cur[l])
+            mlo[l] = m_lo
+            mhi[l] = m_hi
+            jl = int(np.floor(m_lo + 0.5))
+            jl = 0 if jl < 0 else jl
+            jl = K - 1 if jl > K - 1 else jl
+            jh = jl + 1 if jl + 1 < K else K - 1
+            edge = jl + 0.5
+            w_lo = (m_hi if m_hi < edge else edge) - m_lo
+            w_hi = m_hi - edge
+            wh = w_hi if w_hi > 0.0 else 0.0
+            cb = cur[l]
+            same = (bos[jl] == cb) & ((wh == 0.0) | (bos[jh] == cb))
+            w = w_lo + wh
+            add = go & same
+            acr[l] = acr[l] + (w * pr[l] if add else 0.0)
+            acl[l] = acl[l] + (w * pl[l] if add else 0.0)
+            fl = go & ~same
+            flush[l] = fl
+            nflush += fl
+        if nflush > 0:
+            for l in range(nl):  # noqa: E741 (lane)
+                if flush[l]:
+                    cb = cur[l]
+                    if cb >= 0:
+                        bins[l, 0, cb] += acr[l]
+                        bins[l, 1, cb] += acl[l]
+                    acr[l] = 0.0
+                    acl[l] = 0.0
+                    _stretch(bins, l, bos, K, mlo[l], mhi[l], pr[l], pl[l])
+                    jc = int(np.floor(mhi[l] + 0.5))
+                    jc = 0 if jc < 0 else jc
+                    jc = K - 1 if jc > K - 1 else jc
+                    cur[l] = bos[jc]
         for l in range(nl):  # noqa: E741 (lane)
             r = r0 + l
             x = fr[l]
@@ -255,12 +378,17 @@ def _block(
             if k == nsteps[r]:
                 m_lo = s_cur[l] - 0.5 if k == 0 else 0.5 * (s_prev[l] + s_cur[l])
                 _stretch(bins, l, bos, K, m_lo, s_cur[l] + 0.5, pr[l], pl[l])
+    for l in range(nl):  # noqa: E741 (lane)
+        cb = cur[l]
+        if cb >= 0:
+            bins[l, 0, cb] += acr[l]
+            bins[l, 1, cb] += acl[l]
 
 
 @numba.njit(parallel=True, cache=_CACHE, error_model="numpy")
 def profile_blocks(
-    speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half, W, y0, e,
-    ah, al, bos, tgt, scratch, res, mx, mn,
+    t_ns, t_m, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt, half,
+    W, y0, e, ah, al, bos, tgt, scratch, res, mx, mn,
 ):  # fmt: skip
     """All runs, blocks of B in parallel: res (N, 2, n_out) += the blocks' bins summed into
     their targets; mx, mn (N,) the extremes of the right force."""
@@ -271,8 +399,8 @@ def profile_blocks(
         r0 = ib * B
         nl = n - r0 if n - r0 < B else B
         _block(
-            r0, nl, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P, h, Dt,
-            half, W, y0, e, ah, al, bos, scratch[t], mx, mn,
+            r0, nl, t_ns, t_m, speed, ds, dt, nsteps, sig, mode, tq, tc, tp, tval, kinked, Rc, P,
+            h, Dt, half, W, y0, e, ah, al, bos, scratch[t], mx, mn,
         )  # fmt: skip
         _reduce(scratch[t], tgt, res, r0)
 
@@ -289,10 +417,13 @@ def stream(co, pexc, g, bin_of_step, n_bins, targets=None, n_out=None):
     c = np.ascontiguousarray
     old = numba.set_parallel_chunksize(1)
     try:
+        ns, m = co["y0"].shape[0], co["Dt"].shape[0]
         profile_blocks(
-            c(g.speed), float(g.ds), c(g.dt), c(g.n_steps, dtype=np.int64),
+            np.empty((0,) * ns), np.empty((0,) * m), c(g.speed), float(g.ds), c(g.dt),
+            c(g.n_steps, dtype=np.int64),
             c(pexc.signals, dtype=float), c(pexc.mode, dtype=np.int64), co["t_q"], co["t_c"],
-            co["t_p"], c(co["t_val"]), c(co["kinked"]), c(co["kink"]), c(co["P"]), c(co["h"]),
+            co["t_p"], c(co["t_val"]), c(co["kinked"]), c(np.transpose(co["kink"], (3, 0, 1, 2))),
+            c(co["P"]), c(co["h"]),
             c(co["Dt"]), c(co["half"]), c(co["W"]),
             c(co["y0"]), c(co["n"]), c(co["ah"]), c(co["al"]), c(bin_of_step, dtype=np.int64),
             tgt, scratch,

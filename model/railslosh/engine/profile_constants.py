@@ -6,3 +6,13 @@ which inlines them: a leaf, it imports nothing)."""
 #: its largest slope, or the acceleration by more than this share of its size (smaller
 #: changes are rounding: their corrections would be rounding too)
 KINK_TOL = 1e-9
+
+#: the kink criterion of :func:`railslosh.engine.profile.kinked_stations`: a station is a kink
+#: of a linear signal where its slope jumps by more than KINK_REL of the larger slope either
+#: side and by more than KINK_FLOOR of the signal's largest slope.  Measured on the OSM Kremser
+#: Bahn (docs/engine.md, "The kink criterion"): skipping the smooth O(ds) slope changes costs
+#: an error in proportion to the changes skipped (KINK_REL 0.25: 2e-3 of the force range
+#: against 2e-6 with every change corrected), so the default corrects every slope change
+#: above rounding (KINK_REL 0, KINK_FLOOR = KINK_TOL: exact for the piecewise-linear input)
+KINK_REL = 0.0
+KINK_FLOOR = KINK_TOL
