@@ -104,7 +104,7 @@ OSM = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geoj
 
 @pytest.mark.skipif(not OSM.exists(), reason="../shared/tracks (OSM St. Poelten) not present")
 def test_a_network_study_runs_through_slurm_unchanged(tmp_path):
-    """tests/configs/network.yaml (three OSM lines as one network entry, speed profiles from
+    """tests/configs/network-3.yaml (three OSM lines as one network entry, speed profiles from
     maxspeed) through the SLURM profile: every job, the network's answers and the report."""
     import csv
     import json
@@ -112,7 +112,7 @@ def test_a_network_study_runs_through_slurm_unchanged(tmp_path):
     import yaml
 
     wd = workdir(tmp_path)
-    cfg = yaml.safe_load((CONFIGS / "network.yaml").read_text())
+    cfg = yaml.safe_load((CONFIGS / "network-3.yaml").read_text())
     cfg["tracks"][0]["network"] = str(OSM)
     path = wd / "network.yaml"
     path.write_text(yaml.safe_dump(cfg, sort_keys=False))

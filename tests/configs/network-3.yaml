@@ -2,7 +2,7 @@
 # ../shared as one `tracks:` entry (one track per running track of each selected line), each
 # run on its speed profile from the lines' maxspeed, the design rule's cant.  From the
 # repository root (needs the ../shared checkout):
-#   snakemake --cores 2 --configfile tests/configs/network.yaml
+#   snakemake --cores 2 --configfile tests/configs/network-3.yaml
 study: network-3
 tracks:
   - network: ../shared/tracks/osm-st-poelten/Sankt_Poelten.geojson
