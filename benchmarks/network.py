@@ -48,6 +48,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geojson"
 RESULTS = ROOT / "benchmarks" / "results"
 STUDY = "network"
+CHUNK = 1024
 #: every main and branch line of at least 2 km (sidings, yards, crossovers and spurs left out)
 SELECT = {"usage": ["main", "branch"], "min_length_m": 2000}
 
@@ -66,6 +67,9 @@ def study_config(n: int, lines: list[str] | None, network: Path, ds: float | Non
             "parameters": params,
             "sampling": {**base["sampling"], "n": n},
             "paper": {"enabled": False},
+            # runs per simulate job: a job at variable speed holds ~64 B per run and station
+            # (measured), so 1024 runs keep the longest track's job (36 km at 1 m) near 2.3 GB
+            "chunk_size": CHUNK,
         }
     )
     if ds is not None:
