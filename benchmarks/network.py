@@ -31,6 +31,7 @@ import argparse
 import json
 import os
 import platform
+import re
 import resource
 import subprocess
 import sys
@@ -112,6 +113,17 @@ def _rule_of(cmd: str) -> str:
     return "snakemake" if "snakemake" in cmd else "other"
 
 
+ELAPSED = re.compile(r"Elapsed time: (\d+):(\d+):([0-9.]+)")
+
+
+def existing_study(wd: Path, cfg: dict) -> dict:
+    """The numbers of a run already done in ``wd`` (``--existing``): its wall time from
+    Snakemake's last "Elapsed time" line (the process's own peak is then not known)."""
+    m = ELAPSED.findall((wd / "snakemake.log").read_text())[-1]
+    wall = int(m[0]) * 3600 + int(m[1]) * 60 + float(m[2])
+    return _numbers(wd, cfg, wall, cold=True, peak=None, by_rule={})
+
+
 def run_study(wd: Path, cfg: dict, cores: int = 2) -> dict:
     (wd / "config.yaml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     snakemake = Path(sys.executable).with_name("snakemake")
@@ -133,8 +145,18 @@ def run_study(wd: Path, cfg: dict, cores: int = 2) -> dict:
     if proc.returncode != 0:
         sys.stderr.write(out[-4000:])
         raise SystemExit(f"the study failed (exit {proc.returncode}); log: {wd / 'snakemake.log'}")
+    peak = round(max(after.ru_maxrss, before.ru_maxrss) / 2**20, 3)
+    by_rule = {k: round(v / 2**30, 3) for k, v in sorted(mon.peak.items())}
+    return _numbers(wd, cfg, wall, cold=cleared > 0, peak=peak, by_rule=by_rule)
+
+
+def _numbers(wd: Path, cfg: dict, wall: float, *, cold: bool, peak, by_rule) -> dict:
     logs = wd / "results" / STUDY / "logs"
-    tracks = sorted(p.parent.name for p in (wd / "results" / STUDY).glob("*/runs.nc"))
+    tracks = sorted(
+        p.parent.name
+        for p in (wd / "results" / STUDY).glob("*/runs.nc")
+        if p.parent.name != "network"
+    )
     km = 0.0
     import xarray as xr
 
@@ -145,7 +167,7 @@ def run_study(wd: Path, cfg: dict, cores: int = 2) -> dict:
         runs = int(ds.sizes["run"])
     return {
         "wall_s": round(wall, 1),
-        "cold_numba_cache": cleared > 0,
+        "cold_numba_cache": cold,
         "tracks": len(tracks),
         "track_names": tracks,
         "km": round(km, 2),
@@ -153,9 +175,25 @@ def run_study(wd: Path, cfg: dict, cores: int = 2) -> dict:
         "n": cfg["sampling"]["n"],
         "engine_steps": engine_steps(logs),
         "job_seconds": job_seconds(logs),
-        "peak_rss_gib": round(max(after.ru_maxrss, before.ru_maxrss) / 2**20, 3),
-        "peak_rss_by_rule_gib": {k: round(v / 2**30, 3) for k, v in sorted(mon.peak.items())},
+        "peak_rss_gib": peak,
+        "job_peak_gib_by_rule": job_peaks(logs),
+        "peak_rss_by_rule_gib": by_rule,
     }
+
+
+PEAK = re.compile(r"done in [0-9.]+ s \(process [0-9.]+ s CPU, peak ([0-9.]+) MiB\)")
+
+
+def job_peaks(logs: Path) -> dict[str, float]:
+    """The largest peak resident memory (GiB) of a job of each rule, from the job logs' last
+    line (``done in X s (process Y s CPU, peak Z MiB)``, imports included)."""
+    out: dict[str, float] = {}
+    for log in logs.rglob("*.log"):
+        rel = log.relative_to(logs)
+        rule = rel.parts[0] if len(rel.parts) > 1 else rel.stem
+        for m in PEAK.finditer(log.read_text(errors="replace")):
+            out[rule] = max(out.get(rule, 0.0), float(m.group(1)) / 1024)
+    return {k: round(v, 3) for k, v in sorted(out.items())}
 
 
 def summarise(res: dict, ns_per_step: float, cores: int = 2) -> dict:
@@ -164,6 +202,8 @@ def summarise(res: dict, ns_per_step: float, cores: int = 2) -> dict:
     res["wall_over_engine"] = round(res["wall_s"] / engine_s, 2) if engine_s else None
     over = cores * res["wall_s"] - cores * engine_s
     res["overhead_core_s_per_track"] = round(over / max(res["tracks"], 1), 1)
+    bodies = sum(v for k, v in res["job_seconds"].items() if k != "simulate")
+    res["analysis_job_core_s_per_track"] = round(bodies / max(res["tracks"], 1), 1)
     return res
 
 
@@ -174,6 +214,9 @@ def main(argv=None) -> int:
     ap.add_argument("--n", type=int, default=512)
     ap.add_argument("--ds", type=float, help="station step (m; default the config's)")
     ap.add_argument("--keep", type=Path, help="run the studies in this folder (kept)")
+    ap.add_argument(
+        "--existing", action="store_true", help="summarise the runs already in --keep's folder"
+    )
     args = ap.parse_args(argv)
     if not args.network.exists():
         print(f"{args.network}: not found (the St. Poelten export of ../shared)", file=sys.stderr)
@@ -191,13 +234,13 @@ def main(argv=None) -> int:
             wd.mkdir(parents=True, exist_ok=True)
             n = args.n // 2 if case == "half_n" else args.n
             if case == "half_lines":
-                all_lines = out.get("main", {}).get("lines") or _lines(args.network)
-                lines = all_lines[::2]
+                lines = _half(args.network)
             cfg = study_config(n, lines if case == "half_lines" else None, args.network, args.ds)
             print(
                 f"{case}: n = {n}, lines = {lines if case == 'half_lines' else 'all'}", flush=True
             )
-            res = summarise(run_study(wd, cfg), ns)
+            ran = existing_study(wd, cfg) if args.existing else run_study(wd, cfg)
+            res = summarise(ran, ns)
             from railslosh.study.config import track_lines
 
             res["lines"] = list(dict.fromkeys(track_lines(cfg).values()))
@@ -212,10 +255,10 @@ def main(argv=None) -> int:
         out["scaling"] = {**scaling, "target": 2.2}
         out["targets"] = {
             "wall_s": {"value": m["wall_s"], "target": 600, "met": m["wall_s"] <= 600},
-            "peak_rss_gib": {
-                "value": m["peak_rss_gib"],
+            "peak_rss_gib_of_every_job": {
+                "value": max(m["job_peak_gib_by_rule"].values()),
                 "target": 3,
-                "met": m["peak_rss_gib"] <= 3,
+                "met": max(m["job_peak_gib_by_rule"].values()) <= 3,
             },
             "wall_over_engine": {
                 "value": m["wall_over_engine"],
@@ -229,6 +272,21 @@ def main(argv=None) -> int:
     out_path.write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {out_path}")
     return 0
+
+
+def _half(network: Path) -> list[str]:
+    """About half the network's track-km in about half its lines: the lines by length,
+    longest first, each to the half with fewer km so far; the half that holds the longest."""
+    from railslosh.track.network import read_network
+
+    km: dict[str, float] = {}
+    for t in read_network(network, SELECT).tracks:
+        km[t.line] = km.get(t.line, 0.0) + t.length_m / 1e3
+    halves: tuple[list, list] = ([], [])
+    for line in sorted(km, key=lambda k: -km[k]):
+        sums = [sum(km[x] for x in h) for h in halves]
+        halves[sums.index(min(sums))].append(line)
+    return halves[0]
 
 
 def _lines(network: Path) -> list[str]:
