@@ -80,7 +80,7 @@ field:
 figures:
   svg: false               # true: also an SVG (vector) copy beside each PNG of reports/default/
 
-chunk_size: 9216           # runs per simulate job (2 per track)
+chunk_size: 2048           # runs per simulate job (9 per track); at variable speed a job holds ~64 B per run and station
 
 paper:
   enabled: true

@@ -33,6 +33,8 @@ MAX_SECONDS = 7 * 24 * 3600.0
 #: a study's time per run and station on one core, all jobs included (s): the default study
 #: took 90.7 s on 2 cores for 1.33e9 run-stations (benchmarks/README.md), 1.4e-7 s
 SECONDS_PER_STEP = 1e-7
+#: bytes per run and station of a simulate job at variable speed (measured, see below)
+PROFILE_BYTES = 64
 #: bytes per run of the scalar outputs and design rows a gather or analysis job holds
 BYTES_PER_RUN = 64 * 8
 
@@ -107,8 +109,11 @@ def study_size(cfg: Mapping) -> dict:
             runs * (2 * segments * 8 + BYTES_PER_RUN),
             ", or raise model.segment_length",
         )
-        # a track with limits: the chunk's speed profiles, (runs, stations) float64 m/s
-        profiles = min(chunk, runs) * stations * 8 if has_speed_limits(e) else 0
+        # a track with limits: the chunk's speed profiles and what the engine and the
+        # measures at variable speed keep per run and station (the profile, its time grid,
+        # the per-station speeds of the cant measures of each cargo): measured 63-65 B per
+        # run and station (benchmarks/network.py, 3584 runs on 25 and 36 km at 1 m)
+        profiles = min(chunk, runs) * stations * PROFILE_BYTES if has_speed_limits(e) else 0
         memory[f"a simulate job of track {e['name']}"] = (
             min(chunk, runs) * (2 * segments * 8 + BYTES_PER_RUN)
             + stations * BYTES_PER_STATION
