@@ -274,6 +274,7 @@ RANKING_COLUMNS = [
     "p_hot_spot",
     "lon",
     "lat",
+    "at_track_start",
 ]
 
 
@@ -330,6 +331,10 @@ def hot_spot_ranking(
                         "p_hot_spot": float(ph[segs].sum()),
                         "lon": float(fld["x"].values[worst]) if geo else np.nan,
                         "lat": float(fld["y"].values[worst]) if geo else np.nan,
+                        # the track starts inside this curve: the car arrives through the
+                        # lead-in's invented transition, whose end excites the roll mode
+                        # (docs/network.md, "Where a track starts in a curve")
+                        "at_track_start": bool(el["kind"] == "curve" and el["start"] <= 0.0),
                     }
                 )
     df = pd.DataFrame(rows, columns=RANKING_COLUMNS)
@@ -365,7 +370,7 @@ def ranking_table(df: pd.DataFrame, k: int = 10) -> list[list[str]]:
                 str(i),
                 str(r.line),
                 f"`{r.track}`",
-                f"{r.km:.3f}",
+                f"{r.km:.3f}" + (" (track start)" if r.at_track_start else ""),
                 "–" if not np.isfinite(r.radius_m) else f"{r.radius_m:.0f}",
                 r.side or "–",
                 r.rail,
