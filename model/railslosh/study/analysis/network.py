@@ -370,7 +370,7 @@ def ranking_table(df: pd.DataFrame, k: int = 10) -> list[list[str]]:
                 str(i),
                 str(r.line),
                 f"`{r.track}`",
-                f"{r.km:.3f}" + (" (track start)" if r.at_track_start else ""),
+                f"{r.km:.3f}" + (" (track start)" if getattr(r, "at_track_start", False) else ""),
                 "–" if not np.isfinite(r.radius_m) else f"{r.radius_m:.0f}",
                 r.side or "–",
                 r.rail,

@@ -459,6 +459,7 @@ def _write_network_report(
             "curves": int(lines.loc[t, "curves"]),
             "max_p95": float(lines.loc[t, "max_p95"]),
             "p_worst": float(lines.loc[t, "p_worst"]),
+            "line": str(lines.loc[t, "line"]) if "line" in lines else t,
         }
         for t in tracks
     }

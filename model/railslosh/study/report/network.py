@@ -116,6 +116,14 @@ def validity_lines(net: xr.Dataset) -> list[str]:
     ]
 
 
+def _tracks_of_lines(per_track: Mapping[str, dict]) -> str:
+    """'17 tracks of 9 lines' (a line's running tracks are tracks of their own), or
+    '3 lines' where every track is a line of its own."""
+    n = len(per_track)
+    n_lines = len({s.get("line", t) for t, s in per_track.items()})
+    return f"{n} lines" if n_lines == n else f"{n} tracks of {n_lines} lines"
+
+
 def summary_page(
     *,
     study: str,
@@ -142,7 +150,8 @@ def summary_page(
         "",
         "## The network",
         "",
-        f"{len(per_track)} lines, {total:.1f} km of track, {int(net.sizes['run'])} runs: run i "
+        f"{_tracks_of_lines(per_track)}, {total:.1f} km of track, "
+        f"{int(net.sizes['run'])} runs: run i "
         "is the same train on every line (the same design row), so each run's sums over the "
         "lines are one train's passage over the whole network (docs/network.md).",
         "",
