@@ -134,11 +134,11 @@ _OFFSETS = [
 ]
 
 
-def place_labels(fig, ax, anchors, texts, line_xy, **text_kw) -> list:
+def place_labels(fig, ax, anchors, texts, line_xy, *, avoid=(), **text_kw) -> list:
     """Annotate ``anchors`` (data coordinates) with ``texts`` and leader lines, each label
-    where it overlaps no other label, hides no anchor, stays inside the axes (off the
-    ticks) and covers the fewest points of ``line_xy``; a label that fits nowhere is left
-    out.  Returns the annotations."""
+    where it overlaps no other label (nor an annotation of ``avoid``), hides no anchor, stays
+    inside the axes (off the ticks) and covers the fewest points of ``line_xy``; a label
+    that fits nowhere is left out.  Returns the annotations."""
     fig.get_layout_engine().execute(fig)
     ax.apply_aspect()
     renderer = fig.canvas.get_renderer()
@@ -146,7 +146,8 @@ def place_labels(fig, ax, anchors, texts, line_xy, **text_kw) -> list:
     pts = ax.transData.transform(np.column_stack(line_xy))
     marks = ax.transData.transform(np.asarray(anchors, dtype=float).reshape(-1, 2))
     scale = fig.dpi / 72.0
-    placed, boxes = [], []
+    placed = []
+    boxes = [a.get_window_extent(renderer).padded(2) for a in avoid]
     for anchor, text in zip(anchors, texts, strict=True):
         best = None
         for dx, dy in _OFFSETS:

@@ -103,7 +103,13 @@ def plot_network_map(
     xl, yl = axis_labels(LONLAT)
     ax.set_xlabel(xl)
     ax.set_ylabel(yl)
-    ax.set_title(title or f"Network: {len(drawn)} lines, {VALUE_LABEL.split(' [')[0]}")
+    n_lines = len({str(r) for r in ranking["line"]}) if len(ranking) else len(drawn)
+    what = (
+        f"{len(drawn)} lines"
+        if n_lines >= len(drawn)
+        else f"{len(drawn)} tracks of {n_lines} lines"
+    )
+    ax.set_title(title or f"Network: {what}, {VALUE_LABEL.split(' [')[0]}")
     lc = LineCollection(
         segs, array=np.concatenate(vals), cmap="inferno_r", linewidths=2.5, capstyle="butt"
     )
@@ -142,15 +148,29 @@ def plot_network_map(
             color="tab:blue",
         )
         shown = {a.get_text() for a in placed}
+        rest = [i for i, t in enumerate(texts) if t not in shown]
+        if rest:  # crowded: the rank alone ("#1") where the whole label finds no room
+            short = place_labels(
+                fig,
+                ax,
+                [(cx[i], cy[i]) for i in rest],
+                [f"#{i + 1}" for i in rest],
+                (allx, ally),
+                avoid=placed,
+                fontsize=7,
+                color="tab:blue",
+                fontweight="bold",
+            )
+            shown |= {texts[int(a.get_text()[1:]) - 1] for a in short}
         left = [t.split(".")[0] for t in texts if t not in shown]
-        if left:  # crowded: no room beside the others; the report's ranking lists them
+        if left:  # no room even for the rank; the report's ranking lists them
             ax.text(
                 0.005,
-                0.005,
+                0.995,
                 f"not labelled (no room): {', '.join('#' + n for n in left)}; see the ranking",
                 transform=ax.transAxes,
                 ha="left",
-                va="bottom",
+                va="top",
                 fontsize=6,
                 color="tab:blue",
             )
