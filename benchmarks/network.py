@@ -43,6 +43,7 @@ from pathlib import Path
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from overhead import job_costs  # noqa: E402
 from study import clear_numba_cache, engine_steps, job_seconds  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -181,19 +182,10 @@ def _numbers(wd: Path, cfg: dict, wall: float, *, cold: bool, peak, by_rule) -> 
     }
 
 
-PEAK = re.compile(r"done in [0-9.]+ s \(process [0-9.]+ s CPU, peak ([0-9.]+) MiB\)")
-
-
 def job_peaks(logs: Path) -> dict[str, float]:
     """The largest peak resident memory (GiB) of a job of each rule, from the job logs' last
     line (``done in X s (process Y s CPU, peak Z MiB)``, imports included)."""
-    out: dict[str, float] = {}
-    for log in logs.rglob("*.log"):
-        rel = log.relative_to(logs)
-        rule = rel.parts[0] if len(rel.parts) > 1 else rel.stem
-        for m in PEAK.finditer(log.read_text(errors="replace")):
-            out[rule] = max(out.get(rule, 0.0), float(m.group(1)) / 1024)
-    return {k: round(v, 3) for k, v in sorted(out.items())}
+    return {k: round(c["peak_mib"] / 1024, 3) for k, c in sorted(job_costs(logs).items())}
 
 
 def summarise(res: dict, ns_per_step: float, cores: int = 2) -> dict:

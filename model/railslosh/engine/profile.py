@@ -336,6 +336,7 @@ def _stream_numpy(co, pexc, g: ProfileGrid, bin_of_step, n_bins, keep=False):
     fmin (N, 2); ``keep``: also the outputs on the time grid, (forces (N, S), sigma (N, S),
     v (N, S)) with S = max n_steps + 1 (NaN past a run's end)."""
     from railslosh.engine.power import pow_numpy
+    from railslosh.engine.stream import observer_step
 
     y = co["y0"].copy()
     ns, n = y.shape
@@ -395,15 +396,7 @@ def _stream_numpy(co, pexc, g: ProfileGrid, bin_of_step, n_bins, keep=False):
             if last.any():  # the last sample: half a station beyond the end
                 m_lo = sigma - 0.5 if k == 0 else 0.5 * (s_prev + sigma)
                 add(pend, m_lo, sigma + 0.5, last)
-            yn = np.empty_like(y)
-            for i in range(ns):
-                a = h[i, 0] * u[0]
-                for j in range(1, m):
-                    a = h[i, j] * u[j] + a
-                for j in range(min(i + 1, ns - 1), -1, -1):
-                    a = P[i, j] * y[j] + a
-                yn[i] = a
-            y = np.where(live, yn, y)
+            y = np.where(live, observer_step(P, h, y, u), y)
             s_pp, s_prev = s_prev, sigma
     fmax = np.stack([mx, W - mn], axis=1)
     fmin = np.stack([mn, W - mx], axis=1)

@@ -149,6 +149,22 @@ def _inputs(gains: np.ndarray, s: np.ndarray) -> np.ndarray:
     return u
 
 
+def observer_step(P, h, y, u) -> np.ndarray:
+    """y_{k+1} = P y_k + h u_k in observer form (P lower Hessenberg with one
+    super-diagonal), per run: P (n, n, N), h (n, m, N), y (n, N), u (m, N); the inputs
+    first, then the state from the super-diagonal down (the kernels' order)."""
+    ns, m = y.shape[0], u.shape[0]
+    yn = np.empty_like(y)
+    for i in range(ns):
+        acc = h[i, 0] * u[0]
+        for j in range(1, m):
+            acc = h[i, j] * u[j] + acc
+        for j in range(min(i + 1, ns - 1), -1, -1):
+            acc = P[i, j] * y[j] + acc
+        yn[i] = acc
+    return yn
+
+
 def _stream_numpy(co, signals, bin_of_step, n_bins, forces=False):
     """The streaming recursion in numpy (any state and input dimension), the same operations
     in the same order as the compiled kernel (so forces and extremes are bit-identical):
@@ -180,15 +196,7 @@ def _stream_numpy(co, signals, bin_of_step, n_bins, forces=False):
                 fl = W - fr
                 bins[:, 0, b] += pow_numpy(np.where(fr > 0.0, fr, 0.0), e, ah, al)
                 bins[:, 1, b] += pow_numpy(np.where(fl > 0.0, fl, 0.0), e, ah, al)
-            yn = np.empty_like(y)
-            for i in range(ns):
-                acc = h[i, 0] * u[0]
-                for j in range(1, m):
-                    acc = h[i, j] * u[j] + acc
-                for j in range(min(i + 1, ns - 1), -1, -1):
-                    acc = P[i, j] * y[j] + acc
-                yn[i] = acc
-            y = yn
+            y = observer_step(P, h, y, u)
     fmax = np.stack([mx, W - mn], axis=1)
     fmin = np.stack([mn, W - mx], axis=1)
     if forces:

@@ -91,27 +91,27 @@ def load_track(
     return track
 
 
-def _load_checks(path, ds) -> None:
-    path = Path(path)
+def _step(path, ds) -> float:
+    """``ds`` as a positive number of metres, else TrackError naming ``path``."""
     try:
         step = float(ds)
     except (TypeError, ValueError):
         step = math.nan
     if not (math.isfinite(step) and step > 0):
         raise TrackError(f"{path}: ds must be a positive number of metres, got {ds!r}")
+    return step
+
+
+def _load_checks(path, ds) -> None:
+    path = Path(path)
+    _step(path, ds)
     if not path.is_file():
         raise TrackError(f"{path}: no such network file")
 
 
 def _load(path, ds, smoothing_length, line_name) -> Track:
     path = Path(path)
-    try:
-        step = float(ds)
-    except (TypeError, ValueError):
-        step = math.nan
-    if not (math.isfinite(step) and step > 0):
-        raise TrackError(f"{path}: ds must be a positive number of metres, got {ds!r}")
-    ds = step
+    ds = _step(path, ds)
     if not path.exists():
         raise TrackError(f"{path}: no such track file")
     if not path.is_file():

@@ -60,18 +60,21 @@ def along_rail(
         return _refused("indices along the rail need a Sobol design (sampling.method: sobol)")
     try:
         static = static_damage(runs)
+        settings = dict(
+            num_resamples=int(analysis.get("convergence_resamples", 100)),
+            conf_level=float(analysis.get("conf_level", 0.95)),
+            seed=int(analysis.get("seed", 1)) or 1,
+            ci_segments=ci_segments,
+            plan=plan,
+            second_order=bool(samples.attrs.get("second_order", 0)),
+            min_log_sd=min_log_sd,
+        )
         if block_mib is not None or block_segments is not None:
             fld, stats = blocked_field(
                 runs,
                 problem_of(samples),
                 static,
-                num_resamples=int(analysis.get("convergence_resamples", 100)),
-                conf_level=float(analysis.get("conf_level", 0.95)),
-                seed=int(analysis.get("seed", 1)) or 1,
-                ci_segments=ci_segments,
-                plan=plan,
-                second_order=bool(samples.attrs.get("second_order", 0)),
-                min_log_sd=min_log_sd,
+                **settings,
                 threshold=threshold,
                 budget_bytes=float(BLOCK_MIB if block_mib is None else block_mib) * 2**20,
                 block_segments=block_segments,
@@ -83,17 +86,7 @@ def along_rail(
             damage_profile=runs["damage_profile"]
             / xr.DataArray(static, dims=("run", "rail"), coords={"rail": runs["rail"]})
         )
-        fld = field_indices(
-            rel,
-            problem_of(samples),
-            num_resamples=int(analysis.get("convergence_resamples", 100)),
-            conf_level=float(analysis.get("conf_level", 0.95)),
-            seed=int(analysis.get("seed", 1)) or 1,
-            ci_segments=ci_segments,
-            plan=plan,
-            second_order=bool(samples.attrs.get("second_order", 0)),
-            min_log_sd=min_log_sd,
-        )
+        fld = field_indices(rel, problem_of(samples), **settings)
         fld.attrs["output"] = "ln(damage_profile / static segment damage)"
         stats = hot_spot_stats(
             runs,

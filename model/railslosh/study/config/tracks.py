@@ -331,11 +331,6 @@ def scenario_pairs(cfg: Mapping) -> list[tuple[str, str]]:
     return [(smooth[key(e)], e["name"]) for e in entries if e["irregularity"] and key(e) in smooth]
 
 
-#: whether the GeoJSON/OSM reader keeps the ways' ``maxspeed`` as the track's limits (the
-#: OSM reader's part of issue 22; until it does, a GeoJSON track runs at constant speed_kmh)
-GEOJSON_KEEPS_LIMITS = True
-
-
 def has_speed_limits(entry: Mapping) -> bool:
     """Whether a track entry runs a speed profile: its ``speed_limits`` option gives limits,
     or it is ``from_file`` (the default) and the file has limits (:func:`file_has_limits`)."""
@@ -350,9 +345,8 @@ def has_speed_limits(entry: Mapping) -> bool:
 def file_has_limits(path) -> bool:
     """Whether a track file gives speed limits, read without numpy: TTOBench ``speed limits``,
     a CSV's ``speed_limit_kmh`` column, ``speed_limit_kmh`` on a YAML design element.  A
-    GeoJSON/OSM file: :data:`GEOJSON_KEEPS_LIMITS` (whether its reader keeps ``maxspeed``;
-    then any ``maxspeed`` tag counts).  An unreadable file: False (its reader says what is
-    wrong)."""
+    GeoJSON/OSM file: any ``maxspeed`` tag (its reader keeps them as the limits).  An
+    unreadable file: False (its reader says what is wrong)."""
     import json
 
     p = Path(path)
@@ -362,7 +356,7 @@ def file_has_limits(path) -> bool:
     except (OSError, UnicodeDecodeError):
         return False
     if suffix == ".geojson":
-        return GEOJSON_KEEPS_LIMITS and '"maxspeed' in text
+        return '"maxspeed' in text
     if suffix == ".json":
         try:
             data = json.loads(text)
@@ -370,7 +364,7 @@ def file_has_limits(path) -> bool:
             return False
         if isinstance(data, dict) and "speed limits" in data:
             return True
-        return GEOJSON_KEEPS_LIMITS and '"maxspeed' in text  # a GeoJSON in a .json file
+        return '"maxspeed' in text  # a GeoJSON in a .json file
     if suffix in (".yaml", ".yml"):
         import yaml
 
