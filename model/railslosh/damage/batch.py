@@ -32,6 +32,7 @@ from railslosh.simulation.lead_in import DEFAULT_LEAD_IN
 from railslosh.simulation.profile import stream_batch
 from railslosh.simulation.response import run_coords
 from railslosh.simulation.setup import as_track, check_speed_arguments, prepare_batch
+from railslosh.track.curves import track_elements
 
 log = logging.getLogger(__name__)
 
@@ -91,6 +92,7 @@ def _context(
         curvature=None if track is None else track.curvature,
         cant=None if track is None else track.cant,
         speed=speed,
+        station=None if track is None else track.station,
     )
 
 
@@ -116,7 +118,32 @@ def _static_segment(W, exponent, plan: SegmentPlan) -> np.ndarray:
     return plan.layout.cars * n_w * plan.steps_per_segment * (0.5 * W / n_w) ** exponent
 
 
-def _to_dataset(meas: dict, plan: SegmentPlan, batched: bool, rails=RAILS) -> xr.Dataset:
+def _element_coords(elements) -> dict:
+    """The coordinates of the ``element`` dimension (the track's curves and straights)."""
+    return {
+        "element": ("element", np.arange(len(elements))),
+        "element_kind": ("element", elements["kind"].to_numpy(dtype=str)),
+        "element_start": (
+            "element",
+            elements["start"].to_numpy(dtype=float),
+            {"units": "m", "long_name": "element start station"},
+        ),
+        "element_end": (
+            "element",
+            elements["end"].to_numpy(dtype=float),
+            {"units": "m", "long_name": "element end station (the next element's start)"},
+        ),
+        "element_radius": (
+            "element",
+            elements["radius_m"].to_numpy(dtype=float),
+            {"units": "m", "long_name": "smallest radius of a curve (NaN on a straight)"},
+        ),
+    }
+
+
+def _to_dataset(
+    meas: dict, plan: SegmentPlan, batched: bool, rails=RAILS, elements=None
+) -> xr.Dataset:
     rail_idx = [RAILS.index(r) for r in rails]
     start = plan.segment_start()
     coords = {
@@ -136,10 +163,15 @@ def _to_dataset(meas: dict, plan: SegmentPlan, batched: bool, rails=RAILS) -> xr
         else:
             if rail_idx != list(range(len(RAILS))):
                 arr = np.take(arr, rail_idx, axis=1)
-            dims = ("run", "rail", "segment") if arr.ndim == 3 else ("run", "rail")
+            third = "element" if outputs.spec_of(name).per_element else "segment"
+            dims = ("run", "rail", third) if arr.ndim == 3 else ("run", "rail")
+            if third == "element" and elements is None:
+                raise ValueError(f"{name}: per element, but the track's elements are not given")
         if not batched:
             arr, dims = arr[0], dims[1:]
         data[name] = xr.Variable(dims, arr, outputs.attrs_of(name))
+    if elements is not None:
+        coords.update(_element_coords(elements))
     out = xr.Dataset(data, coords=coords)
     out.attrs.update(
         {
@@ -202,6 +234,7 @@ def damage(
     for name in ("cant_deficiency_max", "cant_deficiency_share", "cant_excess_max"):
         meas.pop(name)  # a force history does not carry the track's curvature and cant
     meas.pop("cant_excess_share")
+    meas.pop("damage_element")  # nor the curves and straights
     invalidate_lift_off(meas)
     out = _to_dataset(meas, plan, batched, rails)
     out.attrs["damage_exponent"] = float(e[0]) if np.all(e == e[0]) else "per run"
@@ -417,7 +450,8 @@ def damage_batch(
                 extra[f"{spec.name}_{ref}"] = value
     if not profile:
         meas.pop("damage_profile")
-    out = _to_dataset({**meas, **extra}, plan, batched)
+    elements = track_elements(held[0].track.station, held[0].track.curvature)
+    out = _to_dataset({**meas, **extra}, plan, batched, elements=elements)
     # added in one merge (one per variable costs ~1 ms each)
     more = run_coords(p, v_kmh, n_runs, held[0].profile)
     more["damage_exponent"] = xr.Variable(

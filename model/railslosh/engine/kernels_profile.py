@@ -31,7 +31,7 @@ from railslosh.engine.profile_constants import KINK_TOL
 from railslosh.engine.sources import cache_ok, digest
 
 INLINES = ("kernels.py", "lanes.py", "llvm.py", "constants.py", "isa.py", "profile_constants.py")
-DEPENDS = "6517115d0fe1bd5c"
+DEPENDS = "61cb31c52c0d24db"
 _CACHE = cache_ok(__name__, INLINES, DEPENDS)
 BLOCK = 64
 B = BLOCK

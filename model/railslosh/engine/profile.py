@@ -32,7 +32,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from railslosh.engine.profile_constants import KINK_FLOOR, KINK_REL, KINK_TOL
+from railslosh.engine.profile_constants import (
+    KINK_FLOOR,
+    KINK_FLOOR_SMOOTH,
+    KINK_REL,
+    KINK_REL_SMOOTH,
+    KINK_TOL,
+)
 from railslosh.errors import ParameterError
 
 
@@ -209,13 +215,20 @@ def chebyshev(c: np.ndarray, theta: np.ndarray) -> np.ndarray:
     return 0.5 * x2 * b1 - b2 + c[0]
 
 
-def kinked_stations(pexc, ds, rel: float = KINK_REL, floor: float = KINK_FLOOR) -> np.ndarray:
+def kinked_stations(pexc, ds, rel: float | None = None, floor: float | None = None) -> np.ndarray:
     """(K,) bool: the stations where a linear signal that drives an input has a genuine kink:
     its slope jumps by more than ``rel`` of the larger of the slopes either side AND by more
-    than ``floor`` of the signal's largest slope (docs/engine.md, "The kink criterion").  The
-    O(ds) slope changes of a smooth signal fail the first test; their effect is of the
-    O(dt^2) order of the time sampling the scheme has anyway.  ``rel=0, floor=KINK_TOL``:
-    every slope change above rounding (the reference of that measurement)."""
+    than ``floor`` of the signal's largest slope (docs/engine.md, "The kink criterion").
+    By default (None) every slope change above rounding (``KINK_REL``, ``KINK_FLOOR``: exact
+    for a piecewise-linear input, a design track's), or for the samples of a smooth function
+    (``pexc.smooth``: a curvature estimated from plan-view points) only the genuine kinks
+    (``KINK_REL_SMOOTH``, ``KINK_FLOOR_SMOOTH``): the O(ds) slope changes of a smooth signal
+    fail the first test."""
+    smooth = bool(getattr(pexc, "smooth", False))
+    if rel is None:
+        rel = KINK_REL_SMOOTH if smooth else KINK_REL
+    if floor is None:
+        floor = KINK_FLOOR_SMOOTH if smooth else KINK_FLOOR
     S = pexc.signals
     K = S.shape[1]
     out = np.zeros(K, dtype=bool)

@@ -16,3 +16,13 @@ KINK_TOL = 1e-9
 #: above rounding (KINK_REL 0, KINK_FLOOR = KINK_TOL: exact for the piecewise-linear input)
 KINK_REL = 0.0
 KINK_FLOOR = KINK_TOL
+
+#: the criterion for SMOOTH signals (a curvature estimated from plan-view points, an OSM line:
+#: ``Track.estimated``), whose piecewise-linear interpolation on the stations is itself an
+#: O(ds^2) approximation of the smooth function it samples: its slope changes of O(ds / L)
+#: are the grid's, not the track's, and correcting them buys nothing against the smooth
+#: input (docs/engine.md, "The kink criterion", measured against the track sampled 4 x
+#: finer).  The genuine kinks of such a track (the design rule's cant ramps, a slope through
+#: zero) jump by more than KINK_REL_SMOOTH of the slope and stay corrected
+KINK_REL_SMOOTH = 0.1
+KINK_FLOOR_SMOOTH = 1e-3

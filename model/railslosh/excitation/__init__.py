@@ -149,6 +149,10 @@ class ProfileExcitation:
     feed_terms: np.ndarray | None = None
     #: its force per rad/s^2 (N,), set by the set-up from the system (Dz of psi'')
     feed_gain: np.ndarray | None = None
+    #: the signals sample smooth functions (the track's curvature was estimated from plan-view
+    #: points, ``Track.estimated``): the engine corrects only their genuine kinks
+    #: (:func:`railslosh.engine.profile.kinked_stations`)
+    smooth: bool = False
 
     def entries(self):
         """The non-zero speed terms (the same for every run): (input, signal, term) indices
@@ -219,4 +223,5 @@ def build_profile(track, p: dict[str, np.ndarray], channels=DEFAULT_CHANNELS, in
                 T[q, inputs.index(inp), names.index(s)] = cs[q]
     S = np.ascontiguousarray(np.stack([sig[s][0] for s in names]), dtype=float)
     mode = np.array([SIGNAL_MODES.index(sig[s][1]) for s in names], dtype=np.int64)
-    return ProfileExcitation(tuple(inputs), names, S, mode, T, F if feed else None)
+    smooth = bool(getattr(track, "estimated", False))
+    return ProfileExcitation(tuple(inputs), names, S, mode, T, F if feed else None, smooth=smooth)

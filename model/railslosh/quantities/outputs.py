@@ -45,9 +45,38 @@ class MeasureContext:
     curvature: np.ndarray | None = None
     cant: np.ndarray | None = None
     speed: np.ndarray | None = None
+    station: np.ndarray | None = None  # (K,) m, the stations of curvature and cant
 
     # Statistics along the segments that several measures share, each computed once (one
     # pass over segment_damage, or blocks of rows sorted in one buffer for the order statistics).
+
+    @cached_property
+    def elements(self):
+        """The track's curves and straights (:func:`railslosh.track.curves.track_elements`),
+        or None without the track's curvature."""
+        if self.curvature is None or self.station is None:
+            return None
+        from railslosh.track.curves import track_elements
+
+        return track_elements(self.station, self.curvature)
+
+    @cached_property
+    def element_damage(self) -> np.ndarray:
+        """(N, 2, n_elements) the segment damage summed over each element's segments (a
+        segment in the element holding its centre); NaN for an element without a whole
+        segment, and all NaN without the track's curvature (one element)."""
+        from railslosh.track.curves import element_of
+
+        D = self.segment_damage
+        el = self.elements
+        n_el = 1 if el is None else len(el)
+        out = np.full((*D.shape[:2], n_el), np.nan)
+        if el is None or D.shape[2] == 0:
+            return out
+        which = element_of(el, self.segment_centre)  # non-decreasing: contiguous groups
+        start = np.flatnonzero(np.r_[True, which[1:] != which[:-1]])
+        out[:, :, which[start]] = np.add.reduceat(D, start, axis=2)
+        return out
 
     @cached_property
     def cant_imbalance(self) -> dict:
@@ -177,6 +206,8 @@ class OutputSpec:
     kind: str = "measure"  # "measure" (ctx) | "comparison" (measures, reference measures)
     per_segment: bool = False  # a profile along the rail (dims run, rail, segment)
     per_rail: bool = True  # False: one value per run (dims run)
+    #: one value per curve or straight of the track (dims run, rail, element)
+    per_element: bool = False
     #: defined for a run whose wheels lift off (forces and safety measures); damage measures
     #: of such a run are NaN: the linear model does not hold past lift-off
     valid_after_lift_off: bool = False
@@ -184,7 +215,7 @@ class OutputSpec:
     @property
     def analysable(self) -> bool:
         """Whether a study can take it as an output (one value per run and rail)."""
-        return not self.per_segment
+        return not (self.per_segment or self.per_element)
 
 
 OUTPUTS: dict[str, OutputSpec] = {}
@@ -209,7 +240,8 @@ def analysable_names(references=REFERENCES) -> list[str]:
     """Names a study can ask for: measures and ``<comparison>_<reference>``."""
     out = [s.name for s in measures() if s.analysable]
     for s in comparisons():
-        out += [f"{s.name}_{ref}" for ref in references]
+        if s.analysable:
+            out += [f"{s.name}_{ref}" for ref in references]
     return out
 
 
@@ -380,6 +412,23 @@ for _spec in (
         "change of damage_total by sloshing against the '{reference}' reference cargo",
         lambda m, r: 100.0 * (m["damage_total"] / r["damage_total"] - 1.0),
         kind="comparison",
+    ),
+    _M(
+        "damage_element",
+        "N^n",
+        "rail damage summed over each curve and straight of the track (element: its segments "
+        "by their centres), whole train",
+        lambda c: c.element_damage,
+        per_element=True,
+    ),
+    _M(
+        "element_sloshing_effect",
+        "percent",
+        "change of the damage of each curve and straight (damage_element) by sloshing against "
+        "the '{reference}' reference cargo",
+        lambda m, r: 100.0 * (m["damage_element"] / r["damage_element"] - 1.0),
+        kind="comparison",
+        per_element=True,
     ),
     _M(
         "peak_increment",

@@ -21,35 +21,8 @@ import pandas as pd
 import xarray as xr
 
 from railslosh.errors import StudyError
-from railslosh.track.geometry import CURVE_THRESHOLD
+from railslosh.track.curves import element_of, track_elements  # noqa: F401 (re-exported)
 from railslosh.track.planview import is_lonlat
-
-
-def track_elements(station, curvature, threshold: float = CURVE_THRESHOLD) -> pd.DataFrame:
-    """The curves and straights of a curvature signal on a station grid: one row each with
-    ``kind`` (curve/straight), ``start``, ``end`` (m; an element ends where the next one
-    starts, the last at the last station), ``side`` and ``radius_m`` (NaN on a straight)."""
-    s = np.asarray(station, dtype=float)
-    k = np.asarray(curvature, dtype=float)
-    if s.ndim != 1 or s.shape != k.shape or s.size < 2:
-        raise StudyError("hot spots by curve: station and curvature must be 1-D of one length")
-    state = np.where(np.abs(k) > threshold, np.sign(k), 0.0)
-    starts = np.flatnonzero(np.r_[True, state[1:] != state[:-1]])
-    stops = np.r_[starts[1:], s.size]
-    rows = []
-    for a, b in zip(starts, stops, strict=True):
-        st = state[a]
-        kmax = float(np.max(np.abs(k[a:b])))
-        rows.append(
-            {
-                "kind": "straight" if st == 0 else "curve",
-                "start": float(s[a]),
-                "end": float(s[b] if b < s.size else s[-1]),
-                "side": "" if st == 0 else ("left" if st > 0 else "right"),
-                "radius_m": np.nan if st == 0 else 1.0 / kmax,
-            }
-        )
-    return pd.DataFrame(rows)
 
 
 def hot_spots_by_curve(field: xr.Dataset, rails=None) -> pd.DataFrame:
@@ -61,8 +34,7 @@ def hot_spots_by_curve(field: xr.Dataset, rails=None) -> pd.DataFrame:
             raise StudyError(f"hot spots by curve: the field has no '{need}'")
     elements = track_elements(field["station"].values, field["curvature"].values)
     centre = field["segment_centre"].values
-    which = np.searchsorted(elements["start"].values, centre, side="right") - 1
-    which = np.clip(which, 0, len(elements) - 1)
+    which = element_of(elements, centre)
     q = [float(v) for v in field["quantile"].values]
     iq = {name: q.index(v) for name, v in (("p50", 0.5), ("p95", 0.95)) if v in q}
     geo = is_lonlat(field.attrs.get("crs", "local")) and "x" in field.coords

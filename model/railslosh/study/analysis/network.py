@@ -19,6 +19,7 @@ track (the same design row), read as one network (docs/network.md).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 
@@ -29,8 +30,11 @@ import xarray as xr
 from railslosh.errors import StudyError
 from railslosh.quantities.network import NETWORK_OUTPUTS, analysed_names, attrs_of
 from railslosh.quantities.outputs import REFERENCES
-from railslosh.study.analysis.curves import track_elements
 from railslosh.study.analysis.hotspots import static_damage
+from railslosh.track.curves import element_of, track_elements
+
+#: the quantiles over runs of an element's extra damage in the ranking (5 %, median, 95 %)
+EFFECT_QUANTILES = (0.05, 0.5, 0.95)
 
 
 @dataclass
@@ -56,6 +60,10 @@ class NetworkSums:
     track_max: dict = field(default_factory=dict)  # track -> (run,) its max relative damage
     unloading_limit: float = 0.6
     unsafe_share: dict = field(default_factory=dict)  # track -> share of runs unsafe there
+    #: track -> (element_start (n_el,), quantiles (3, rail, n_el), rails): the 5, 50 and 95 %
+    #: quantiles over the valid runs of each element's extra damage over the frozen cargo
+    #: (``element_sloshing_effect_frozen``, percent)
+    element_effect: dict = field(default_factory=dict)
 
     def worst_weights(self) -> dict:
         """Per track, (run, rail, segment, weight): each run's network-worst segment(s), the
@@ -135,6 +143,19 @@ def accumulate(
                 eff = runs[key].transpose("run", "rail").values.astype(float)
                 acc.frozen.setdefault(ref, np.zeros(n))
                 acc.frozen[ref] += (tot / (1.0 + eff / 100.0)).sum(axis=1)
+        key = "element_sloshing_effect_frozen"
+        if key in runs and "element_start" in runs.coords:
+            eff = runs[key].transpose("run", "rail", "element").values.astype(float)
+            good = ok & np.isfinite(eff).any(axis=(1, 2))
+            with warnings.catch_warnings():  # an element without segments: all NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
+                qs = (
+                    np.nanquantile(eff[good], EFFECT_QUANTILES, axis=0)
+                    if good.any()
+                    else np.full((len(EFFECT_QUANTILES), *eff.shape[1:]), np.nan)
+                )
+            rails = [str(r) for r in runs["rail"].values]
+            acc.element_effect[name] = (runs["element_start"].values.astype(float), qs, rails)
         start = runs["segment_start"].values.astype(float)
         centre = runs["segment_centre"].values.astype(float)
         length = 2.0 * (centre - start)  # m
@@ -251,12 +272,10 @@ def network_indices(runs: xr.Dataset, samples: xr.Dataset, analysis: Mapping) ->
 
 
 def segment_elements(fld: xr.Dataset) -> tuple[pd.DataFrame, np.ndarray]:
-    """A track's curves and straights (:func:`railslosh.study.analysis.curves.track_elements`)
+    """A track's curves and straights (:func:`railslosh.track.curves.track_elements`)
     and the element of each segment (the one holding its centre station)."""
     elements = track_elements(fld["station"].values, fld["curvature"].values)
-    centre = fld["segment_centre"].values
-    which = np.searchsorted(elements["start"].values, centre, side="right") - 1
-    return elements, np.clip(which, 0, len(elements) - 1)
+    return elements, element_of(elements, fld["segment_centre"].values)
 
 
 RANKING_COLUMNS = [
@@ -272,6 +291,9 @@ RANKING_COLUMNS = [
     "relative_damage_p95",
     "p_worst",
     "p_hot_spot",
+    "extra_over_frozen_p05",
+    "extra_over_frozen_median",
+    "extra_over_frozen_p95",
     "lon",
     "lat",
     "at_track_start",
@@ -304,6 +326,7 @@ def hot_spot_ranking(
         np.add.at(p_worst, (rail, which[seg]), w)
         p_worst /= n_valid
         geo = "x" in fld.coords and fld.attrs.get("crs", "local") != "local"
+        effect = element_effects(acc, t, elements, rails)
         for j, rname in enumerate(rails):
             f = fld.sel(rail=rname)
             rel = f["relative_damage_quantile"].transpose("quantile", "segment").values
@@ -329,6 +352,9 @@ def hot_spot_ranking(
                         "relative_damage_p95": float(rank[worst]),
                         "p_worst": float(p_worst[j, e]),
                         "p_hot_spot": float(ph[segs].sum()),
+                        "extra_over_frozen_p05": float(effect[0, j, e]),
+                        "extra_over_frozen_median": float(effect[1, j, e]),
+                        "extra_over_frozen_p95": float(effect[2, j, e]),
                         "lon": float(fld["x"].values[worst]) if geo else np.nan,
                         "lat": float(fld["y"].values[worst]) if geo else np.nan,
                         # the track starts inside this curve: the car arrives through the
@@ -343,6 +369,23 @@ def hot_spot_ranking(
     return df.sort_values(
         ["p_worst", "relative_damage_p95"], ascending=[False, False], kind="stable"
     ).reset_index(drop=True)
+
+
+def element_effects(acc: NetworkSums, track: str, elements: pd.DataFrame, rails) -> np.ndarray:
+    """(3, rail, element) the 5 %, 50 % and 95 % quantiles of each element's extra damage
+    over the frozen cargo (percent) in the field's rail order; NaN where runs.nc has none
+    or its elements are not those of the field (another curve threshold or track)."""
+    out = np.full((len(EFFECT_QUANTILES), len(rails), len(elements)), np.nan)
+    got = acc.element_effect.get(track)
+    if got is None:
+        return out
+    start, qs, have = got
+    if start.shape != (len(elements),) or not np.allclose(start, elements["start"].values):
+        return out
+    for j, r in enumerate(rails):
+        if r in have:
+            out[:, j] = qs[:, have.index(r)]
+    return out
 
 
 def ranking_csv(df: pd.DataFrame, path) -> None:
@@ -362,7 +405,7 @@ def ranking_csv(df: pd.DataFrame, path) -> None:
 def ranking_table(df: pd.DataFrame, k: int = 10) -> list[list[str]]:
     """The ``k`` first rows of the ranking as the report's table (header first)."""
     head = ["#", "line", "track", "km", "radius (m)", "side", "rail"]
-    head += ["relative damage p95", "P(worst on network)"]
+    head += ["relative damage p95", "P(worst on network)", "extra over frozen, median (5–95 %)"]
     body = []
     for i, r in enumerate(df.head(k).itertuples(), start=1):
         body.append(
@@ -376,9 +419,19 @@ def ranking_table(df: pd.DataFrame, k: int = 10) -> list[list[str]]:
                 r.rail,
                 f"{r.relative_damage_p95:.2f}",
                 f"{r.p_worst:.3f}",
+                _effect_cell(r),
             ]
         )
     return [head, *body]
+
+
+def _effect_cell(r) -> str:
+    """'+1.2 % (-0.3 to +2.9 %)': an element's extra damage over the frozen cargo."""
+    med = getattr(r, "extra_over_frozen_median", np.nan)
+    if not np.isfinite(med):
+        return "–"
+    lo, hi = r.extra_over_frozen_p05, r.extra_over_frozen_p95
+    return f"{med:+.2f} % ({lo:+.2f} to {hi:+.2f} %)"
 
 
 def per_track_summary(acc: NetworkSums, ranking: pd.DataFrame) -> dict:
