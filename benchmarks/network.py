@@ -214,7 +214,11 @@ def main(argv=None) -> int:
         print(f"{args.network}: not found (the St. Poelten export of ../shared)", file=sys.stderr)
         return 2
     engine = json.loads((RESULTS / "engine.json").read_text())
-    ns = engine.get("engine_ns_per_sample_step_profile", engine["engine_ns_per_sample_step"])
+    ns_design = engine.get("engine_ns_per_sample_step_profile", engine["engine_ns_per_sample_step"])
+    # the engine's cost on this network's own kind of track (smooth OSM curvature, maxspeed
+    # profiles), measured here, side by side with the design track's figure of engine.json
+    ns = network_engine_ns(args.network, args.ds or 1.0)
+    print(f"engine on the network's Kremser Bahn: {ns:.1f} ns per sample-step", flush=True)
     out_path = RESULTS / "network.json"
     out = json.loads(out_path.read_text()) if out_path.exists() else {}
     cases = args.only or ["main", "half_lines", "half_n"]
@@ -260,10 +264,37 @@ def main(argv=None) -> int:
         }
     out["cpu"] = _cpu()
     out["engine_ns_per_sample_step_used"] = ns
+    out["engine_ns_per_sample_step_used_note"] = (
+        "measured by network_engine_ns: 256 runs on the network's Kremser Bahn at its maxspeed "
+        "profiles, best of 2, 2 threads, before the studies"
+    )
+    out["engine_ns_per_sample_step_design_track"] = ns_design
     out["date"] = time.strftime("%Y-%m-%dT%H:%M:%S+00:00", time.gmtime())
     out_path.write_text(json.dumps(out, indent=2) + "\n")
     print(f"wrote {out_path}")
     return 0
+
+
+def network_engine_ns(network: Path, ds: float, n: int = 256) -> float:
+    """ns per run-station-cargo step of ``damage_batch`` (2 threads) on the network's Kremser
+    Bahn (design-rule cant, its maxspeed profiles x U[0.8, 1.05], tank-car, frozen and damped
+    references): the engine-only cost of the network's kind of track, best of 2."""
+    import numpy as np
+    from railslosh.damage.batch import damage_batch
+    from railslosh.track.readers import load_track
+    from railslosh.track.speed import speed_profile
+
+    trk = load_track(network, line_name="Kremser Bahn", ds=ds, cant="design_rule")
+    f = np.random.default_rng(1).uniform(0.8, 1.05, n)
+    prof = speed_profile(trk, speed_factor=f, max_speed=100 / 3.6, acceleration=0.15, braking=0.35)
+    kw = dict(exponent=np.full(n, 3.5), layout="tank-car", references=("frozen", "damped"))
+    p = {"fill_level": np.random.default_rng(2).uniform(0.3, 0.95, n)}
+    best = np.inf
+    for _ in range(3):  # the first compiles
+        t = time.perf_counter()
+        damage_batch(trk, p, speed_profile=prof, **kw)
+        best = min(best, time.perf_counter() - t)
+    return round(best / (n * trk.n_stations * 3) * 1e9, 1)
 
 
 def _half(network: Path) -> list[str]:
