@@ -107,10 +107,13 @@ class RssMonitor(threading.Thread):
 
 def _rule_of(cmd: str) -> str:
     for part in cmd.split():
-        if part.endswith(".py") and "/scripts/" in part:
-            return Path(part).stem
-        if "tmp" in part and part.endswith(".py"):  # Snakemake's script wrapper
-            return Path(part).stem.split(".")[0].lstrip("tmp")
+        if not part.endswith(".py"):
+            continue
+        stem = Path(part).stem
+        if stem.startswith("tmp") and "." in stem:  # Snakemake's wrapper: tmpXXXX.<rule>.py
+            return stem.split(".", 1)[1]
+        if "/scripts/" in part:
+            return stem
     return "snakemake" if "snakemake" in cmd else "other"
 
 

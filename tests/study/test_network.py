@@ -505,3 +505,38 @@ def test_report_of_a_real_network(real_network, tmp_path):
             assert "-map-damage.png)" in body
         else:
             assert "![" not in body and "tables only" in body
+
+
+def test_the_ranking_carries_each_curves_extra_damage_over_frozen_cargo():
+    """Per curve and rail, the 5 %, 50 % and 95 % quantiles over the valid runs of the
+    runs.nc's ``element_sloshing_effect_frozen`` (run, rail, element); NaN where the stored
+    elements are not the field's."""
+    from railslosh.track.curves import track_elements
+
+    runs, fields = two_tracks()
+    rng = np.random.default_rng(3)
+    effect = {}
+    for name in ("a", "b"):
+        el = track_elements(fields[name]["station"].values, fields[name]["curvature"].values)
+        eff = rng.normal(5.0, 2.0, (5, 2, len(el)))
+        effect[name] = eff
+        runs[name] = runs[name].assign(
+            element_sloshing_effect_frozen=(("run", "rail", "element"), eff)
+        ).assign_coords(element_start=("element", el["start"].values))
+    # track b's elements stored with another start: not the field's, so no column
+    runs["b"] = runs["b"].assign_coords(element_start=runs["b"]["element_start"] + 0.5)
+    acc = net.accumulate(runs.items(), threshold=2.0)
+    df = net.hot_spot_ranking(acc, fields)
+    el_a = track_elements(fields["a"]["station"].values, fields["a"]["curvature"].values)
+    for r in df[df["track"] == "a"].itertuples():
+        e = int(np.flatnonzero(np.isclose(el_a["start"].values / 1000.0, r.km_start))[0])
+        j = ["right", "left"].index(r.rail)
+        q05, q50, q95 = np.quantile(effect["a"][:, j, e], [0.05, 0.5, 0.95])
+        assert r.extra_over_frozen_median == pytest.approx(q50)
+        assert r.extra_over_frozen_p05 == pytest.approx(q05)
+        assert r.extra_over_frozen_p95 == pytest.approx(q95)
+    assert df[df["track"] == "b"]["extra_over_frozen_median"].isna().all()
+    table = net.ranking_table(df)
+    assert table[0][-1].startswith("extra over frozen")
+    row_a = next(r for r in table[1:] if r[2] == "`a`")
+    assert row_a[-1].endswith("%)") and " to " in row_a[-1]
