@@ -19,8 +19,8 @@ def result():
     cant = [0.0, 0.0, 0.08, 0.08, 0.0, 0.0, 0.05, 0.05, 0.0, 0.0]
     trk = track_from_arrays(knots, kappa, cant, ds=0.5, name="two-curves")
     p = {"fill_level": np.array([0.35, 0.6, 0.9])}
-    kw = dict(speed_kmh=np.array([50.0, 70.0, 90.0]), exponent=3.5, layout="tank-car")
-    out = damage_batch(trk, p, references=("frozen",), **kw)
+    kw = dict(speed_kmh=np.array([50.0, 70.0, 90.0]), exponent=3.5)
+    out = damage_batch(trk, p, references=("frozen",), layout="tank-car", **kw)
     frozen, *_ = stream_measures(trk, p, cargo="frozen", layout=axle_layout("tank-car"), **kw)
     return trk, out, frozen
 

@@ -102,7 +102,7 @@ def invalidate_lift_off(meas: dict) -> np.ndarray:
     lifted = np.asarray(meas["min_force"] < 0).any(axis=1)
     if lifted.any():
         for spec in outputs.measures():
-            if not spec.valid_after_lift_off:
+            if not spec.valid_after_lift_off and spec.name in meas:
                 meas[spec.name] = np.where(
                     _expand(lifted, meas[spec.name]), np.nan, meas[spec.name]
                 )
