@@ -135,3 +135,31 @@ def tiny_study(tmp_path_factory):
     proc = snakemake(wd)
     assert proc.returncode == 0, proc.stderr[-4000:]
     return wd
+
+
+#: the test files that take longest (about 4 to 1 minutes on one worker, CI 2026-12-18), run
+#: first: pytest-xdist's ``--dist loadfile`` hands the files to the workers in the order of
+#: the collected items, so a long file collected late would end the run on one worker alone
+LONGEST_FIRST = (
+    "tests/test_workflow.py",
+    "tests/test_slurm.py",
+    "tests/test_until_ci.py",
+    "tests/study/test_html_report.py",
+    "tests/test_extensions.py",
+    "tests/test_locks.py",
+    "tests/test_config_errors.py",
+)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """The longest files first, every other item in its collected order (a stable sort)."""
+    rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
+
+    def key(item):
+        try:
+            rel = Path(str(item.fspath)).resolve().relative_to(ROOT).as_posix()
+        except ValueError:
+            return len(rank)
+        return rank.get(rel, len(rank))
+
+    items.sort(key=key)

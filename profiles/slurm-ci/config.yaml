@@ -48,9 +48,10 @@ group-components:
 # MinJobAge >= 3 x the initial status-check delay, and finished jobs must
 # still be listed at the next poll).
 slurm-status-command: squeue
-# Poll job status every 5 s instead of 40 s; each poll that finds no finished
-# job adds 10 s to the interval, a finished job resets it to 5 s.
-slurm-init-seconds-before-status-checks: 5
+# Poll job status every 2 s instead of 40 s; each poll that finds no finished
+# job adds 10 s to the interval, a finished job resets it to 2 s (the test cluster's
+# jobs take seconds: the network test ran 127 s at 5 s, 91 s at 2 s).
+slurm-init-seconds-before-status-checks: 2
 # Keep the SLURM logs of successful jobs too (tests inspect them):
 #   .snakemake/slurm_logs/rule_<rule>/<wildcard values joined by _>/<jobid>.log
 #   .snakemake/slurm_logs/group_<group>_<rule>/<jobid>.log

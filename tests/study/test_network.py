@@ -520,9 +520,11 @@ def test_the_ranking_carries_each_curves_extra_damage_over_frozen_cargo():
         el = track_elements(fields[name]["station"].values, fields[name]["curvature"].values)
         eff = rng.normal(5.0, 2.0, (5, 2, len(el)))
         effect[name] = eff
-        runs[name] = runs[name].assign(
-            element_sloshing_effect_frozen=(("run", "rail", "element"), eff)
-        ).assign_coords(element_start=("element", el["start"].values))
+        runs[name] = (
+            runs[name]
+            .assign(element_sloshing_effect_frozen=(("run", "rail", "element"), eff))
+            .assign_coords(element_start=("element", el["start"].values))
+        )
     # track b's elements stored with another start: not the field's, so no column
     runs["b"] = runs["b"].assign_coords(element_start=runs["b"]["element_start"] + 0.5)
     acc = net.accumulate(runs.items(), threshold=2.0)
