@@ -149,3 +149,14 @@ def test_html_report_of_the_tiny_study(tiny_study, tmp_path):
     cats = json.loads(re.search(r"var categories = (\{.*?\});\n", html).group(1))
     assert {"Conclusions", "Track paper-path", "Track main-line"} <= set(cats)
     assert "Maps" in cats["Track paper-path"]
+
+
+def test_a_link_whose_text_is_code_becomes_one_link():
+    """The network summary's table of the lines links each track as [`name`](page.md)."""
+    from railslosh.study.report.html import inline
+
+    got = inline("[`westbahn-1`](network/lines/westbahn-1.md) beside `[not](a link)`")
+    assert got == (
+        '<a href="network/lines/westbahn-1.md"><code>westbahn-1</code></a> beside '
+        "<code>[not](a link)</code>"
+    )

@@ -23,8 +23,17 @@ _RULE = re.compile(r"^\s*(?:-{3,}|\*{3,}|_{3,})\s*$")
 _TABLE_SEP = re.compile(r"^\s*\|?\s*:?-{3,}:?\s*(\|\s*:?-{3,}:?\s*)*\|?\s*$")
 
 
+#: a link whose text holds a code span (``[`westbahn-1`](lines/westbahn-1.md)``): split off
+#: before the code spans, which would cut it apart
+_CODE_LINK = re.compile(r"(?<!!)\[((?:[^\]`]|`[^`]*`)*`[^`]*`(?:[^\]`]|`[^`]*`)*)\]\(([^)\s]+)\)")
+
+
 def inline(text: str) -> str:
     """Inline Markdown (code spans, images, links, bold, italic) of escaped ``text``."""
+    m = _CODE_LINK.search(text)
+    if m and text[: m.start()].count("`") % 2 == 0:  # (not inside a code span)
+        link = f'<a href="{html.escape(m.group(2))}">{inline(m.group(1))}</a>'
+        return inline(text[: m.start()]) + link + inline(text[m.end() :])
     parts = re.split(r"(`[^`]*`)", text)
     out = []
     for part in parts:
