@@ -137,12 +137,14 @@ def tiny_study(tmp_path_factory):
     return wd
 
 
-#: the test files that take longest (about 4 to 1 minutes on one worker, CI 2026-12-18), run
+#: the test files that take longest (about 5 to 1 minutes on one worker, CI 2026-12-18), run
 #: first: pytest-xdist's ``--dist loadfile`` hands the files to the workers in the order of
 #: the collected items, so a long file collected late would end the run on one worker alone
 LONGEST_FIRST = (
     "tests/test_workflow.py",
     "tests/test_slurm.py",
+    "tests/engine/test_isa.py",  # (2.5 min with a cold numba cache: it compiles for AVX2)
+    "tests/engine/test_local_power.py",
     "tests/test_until_ci.py",
     "tests/study/test_html_report.py",
     "tests/test_extensions.py",
