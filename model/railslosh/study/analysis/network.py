@@ -146,7 +146,8 @@ def accumulate(
         key = "element_sloshing_effect_frozen"
         if key in runs and "element_start" in runs.coords:
             eff = runs[key].transpose("run", "rail", "element").values.astype(float)
-            good = ok & np.isfinite(eff).any(axis=(1, 2))
+            valid = runs["valid"].values.astype(bool) if "valid" in runs else True
+            good = ok & valid & np.isfinite(eff).any(axis=(1, 2))
             with warnings.catch_warnings():  # an element without segments: all NaN
                 warnings.simplefilter("ignore", RuntimeWarning)
                 qs = (
