@@ -74,8 +74,11 @@ def targets(res: dict) -> dict:
     cores = res.get("cores", 2)
     secs = res.get("study_job_seconds", {})
     steps = res.get("study_engine_steps", 0)
-    # the engine's own share: its steps at the kernel's rate (ns per step on `cores` threads)
-    engine_wall = steps * eng * 1e-9
+    # the engine's own share: its steps at the kernel's rate (ns per step on `cores` threads);
+    # the default study runs on speed profiles (since 2026-12-18): the variable-speed rate
+    prof = res.get("engine_ns_per_sample_step_profile")
+    rate = prof if prof else eng
+    engine_wall = steps * rate * 1e-9
     by_time = sorted(secs.items(), key=lambda kv: -kv[1])
     rules = ", ".join(f"{k} {v:.0f}" for k, v in by_time if v >= 1)
     return {
@@ -107,7 +110,8 @@ def targets(res: dict) -> dict:
             "bound": f"{res['study_jobs']} jobs whose bodies take {body:.0f} core-s ({rules}; "
             f"study_job_seconds), i.e. {body / cores:.0f} s on {cores} cores if nothing else "
             f"ran; of it the engine's {steps:.2e} run-station-cargo steps are {engine_wall:.0f} s "
-            f"at {eng:.2f} ns; the rest of {cores} x {wall:.0f} core-seconds is Snakemake, the "
+            f"at {rate:.2f} ns (variable speed, main-line: engine_ns_per_sample_step_profile); "
+            f"the rest of {cores} x {wall:.0f} core-seconds is Snakemake, the "
             "jobs' start-up (~1 s each) and waiting for the other core",
         },
     }
@@ -134,7 +138,11 @@ def main(argv=None) -> int:
         if proc.returncode != 0:
             sys.stderr.write(proc.stderr[-3000:])
             return 1
-        jobs = len(re.findall(r"^(?:local)?rule (?!all:)\w+:", proc.stdout + proc.stderr, re.M))
+        out = proc.stdout + proc.stderr
+        jobs = len(re.findall(r"^(?:local)?rule (?!all:)\w+:", out, re.M))
+        if not jobs:  # the default profile's quiet output: "98 of 98 steps (100%) done"
+            done = re.findall(r"^(\d+) of \d+ steps \(100%\) done", out, re.M)
+            jobs = int(done[-1]) - 1 if done else 0  # (less the target rule `all`)
         secs = job_seconds(wd / "results" / "default" / "logs")
         steps = engine_steps(wd / "results" / "default" / "logs")
         paper = (wd / "results" / "paper" / "paper.log").exists()
