@@ -35,6 +35,7 @@ from __future__ import annotations
 import os
 
 from isa_env import ISA_CPUS  # (first: sets numba's target from --isa before numba loads)
+from machine import cpu_model  # noqa: E402
 
 # The engine runs its own threads (numba).  OpenBLAS's worker threads keep spinning for
 # ~0.1 s after every BLAS call (the set-up's matrix exponentials), which halves the
@@ -44,7 +45,6 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import argparse
 import datetime as _dt
 import json
-import platform
 import resource
 import subprocess
 import sys
@@ -257,16 +257,6 @@ def traced_peak(fn):
     finally:
         tracemalloc.stop()
     return out, peak / 2**20
-
-
-def cpu_model():
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
 
 
 def fma_rate():

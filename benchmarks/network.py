@@ -29,8 +29,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import re
 import resource
 import subprocess
@@ -43,8 +41,9 @@ from pathlib import Path
 import yaml
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import cpu_info  # noqa: E402
 from overhead import job_costs  # noqa: E402
-from study import clear_numba_cache, engine_steps, job_seconds  # noqa: E402
+from study import clear_numba_cache, engine_steps  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geojson"
@@ -156,6 +155,7 @@ def run_study(wd: Path, cfg: dict, cores: int = 2) -> dict:
 
 def _numbers(wd: Path, cfg: dict, wall: float, *, cold: bool, peak, by_rule) -> dict:
     logs = wd / "results" / STUDY / "logs"
+    costs = job_costs(logs)
     tracks = sorted(
         p.parent.name
         for p in (wd / "results" / STUDY).glob("*/runs.nc")
@@ -178,17 +178,18 @@ def _numbers(wd: Path, cfg: dict, wall: float, *, cold: bool, peak, by_rule) -> 
         "runs": runs,
         "n": cfg["sampling"]["n"],
         "engine_steps": engine_steps(logs),
-        "job_seconds": job_seconds(logs),
+        "job_seconds": {k: round(c["body_s"], 2) for k, c in sorted(costs.items())},
         "peak_rss_gib": peak,
-        "job_peak_gib_by_rule": job_peaks(logs),
+        "job_peak_gib_by_rule": job_peaks(costs),
         "peak_rss_by_rule_gib": by_rule,
     }
 
 
-def job_peaks(logs: Path) -> dict[str, float]:
+def job_peaks(costs: dict) -> dict[str, float]:
     """The largest peak resident memory (GiB) of a job of each rule, from the job logs' last
-    line (``done in X s (process Y s CPU, peak Z MiB)``, imports included)."""
-    return {k: round(c["peak_mib"] / 1024, 3) for k, c in sorted(job_costs(logs).items())}
+    line (``done in X s (process Y s CPU, peak Z MiB)``, imports included:
+    :func:`overhead.job_costs`)."""
+    return {k: round(c["peak_mib"] / 1024, 3) for k, c in sorted(costs.items())}
 
 
 def summarise(res: dict, ns_per_step: float, cores: int = 2) -> dict:
@@ -265,7 +266,7 @@ def main(argv=None) -> int:
                 "met": (m["wall_over_engine"] or 99) <= 3,
             },
         }
-    out["cpu"] = _cpu()
+    out["cpu"] = cpu_info()
     out["engine_ns_per_sample_step_used"] = ns
     out["engine_ns_per_sample_step_used_note"] = (
         "measured by network_engine_ns: 256 runs on the network's Kremser Bahn at its maxspeed "
@@ -280,16 +281,13 @@ def main(argv=None) -> int:
 
 def network_engine_ns(network: Path, ds: float, n: int = 256) -> float:
     """ns per run-station-cargo step of ``damage_batch`` (2 threads) on the network's Kremser
-    Bahn (design-rule cant, its maxspeed profiles x U[0.8, 1.05], tank-car, frozen and damped
-    references): the engine-only cost of the network's kind of track, best of 2."""
+    Bahn (``profile_osm_probe.kremser_case``; tank-car, frozen and damped references): the
+    engine-only cost of the network's kind of track, best of 2."""
     import numpy as np
+    from profile_osm_probe import kremser_case
     from railslosh.damage.batch import damage_batch
-    from railslosh.track.readers import load_track
-    from railslosh.track.speed import speed_profile
 
-    trk = load_track(network, line_name="Kremser Bahn", ds=ds, cant="design_rule")
-    f = np.random.default_rng(1).uniform(0.8, 1.05, n)
-    prof = speed_profile(trk, speed_factor=f, max_speed=100 / 3.6, acceleration=0.15, braking=0.35)
+    trk, _, prof = kremser_case(ds, n, network)
     kw = dict(exponent=np.full(n, 3.5), layout="tank-car", references=("frozen", "damped"))
     p = {"fill_level": np.random.default_rng(2).uniform(0.3, 0.95, n)}
     best = np.inf
@@ -321,23 +319,6 @@ def _lines(network: Path) -> list[str]:
 
     net = read_network(network, SELECT)
     return list(dict.fromkeys(t.line for t in net.tracks))
-
-
-def _cpu() -> dict:
-    model = ""
-    flags = ""
-    for line in Path("/proc/cpuinfo").read_text().splitlines():
-        if line.startswith("model name") and not model:
-            model = line.split(":", 1)[1].strip()
-        if line.startswith("flags") and not flags:
-            flags = line
-    isa = "avx512" if "avx512f" in flags else "avx2" if "avx2" in flags else "other"
-    return {
-        "model": model,
-        "isa": isa,
-        "cores": os.cpu_count(),
-        "python": platform.python_version(),
-    }
 
 
 if __name__ == "__main__":

@@ -28,6 +28,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from machine import cpu_model
+
 ROOT = Path(__file__).resolve().parents[1]
 LINE = re.compile(r"done in ([0-9.]+) s \(process ([0-9.]+) s CPU, peak ([0-9.]+) MiB\)")
 ENGINE = {"simulate", "design_chunk"}
@@ -95,7 +97,7 @@ def main(argv=None) -> int:
         "wall_s": round(wall, 1),
         "load_average_before": load0,
         "load_average_after": os.getloadavg(),
-        "cpu": _cpu(),
+        "cpu": cpu_model(),
         "rules": costs,
         "total_cpu_s": round(total_cpu, 1),
         "snakemake_cpu_s": round(total_cpu - sum(v["cpu_s"] for v in costs.values()), 1),
@@ -119,16 +121,6 @@ def main(argv=None) -> int:
     args.out.write_text(json.dumps(all_res, indent=2) + "\n")
     print(json.dumps(res, indent=1))
     return 0
-
-
-def _cpu() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown"
 
 
 if __name__ == "__main__":

@@ -23,6 +23,16 @@ ROOT = Path(__file__).resolve().parents[1]
 TRACK = ROOT.parent / "shared" / "tracks" / "osm-st-poelten" / "Sankt_Poelten.geojson"
 
 
+def kremser_case(ds, n, path=TRACK):
+    """The probe's line and runs: the Kremser Bahn (design-rule cant), n speed factors
+    U[0.8, 1.05] (seed 1) and the speed profiles from its maxspeed x those, max 100 km/h,
+    a 0.15, b 0.35 m/s^2."""
+    trk = load_track(path, line_name="Kremser Bahn", ds=ds, cant="design_rule")
+    f = np.random.default_rng(1).uniform(0.8, 1.05, n)
+    prof = speed_profile(trk, speed_factor=f, max_speed=100 / 3.6, acceleration=0.15, braking=0.35)
+    return trk, f, prof
+
+
 CRITERIA = ((0.0, 1e-9), (0.01, 1e-4), (0.05, 1e-4), (0.1, 1e-4), (0.25, 1e-3), (1e9, 1e9))
 
 
@@ -33,9 +43,7 @@ def kink_error(n_runs=2, ds=0.5):
     from railslosh.simulation import profile as sp
     from railslosh.simulation.setup import prepare_batch
 
-    trk = load_track(TRACK, line_name="Kremser Bahn", ds=ds, cant="design_rule")
-    f = np.random.default_rng(1).uniform(0.8, 1.05, n_runs)
-    prof = speed_profile(trk, speed_factor=f, max_speed=100 / 3.6, acceleration=0.15, braking=0.35)
+    trk, f, prof = kremser_case(ds, n_runs)
     bp = prepare_batch(trk, {"fill_level": np.full(n_runs, 0.6)}, speed_profile=prof)
     pr, n = bp.profile, bp.system.n_runs
     system, disc = sp.take(bp.system, pr.idx, n), sp.take(bp.disc, pr.idx, n)
@@ -75,12 +83,10 @@ def main(argv):
         rel, floor = float(argv[2]), float(argv[3])
         base = ep.kinked_stations
         ep.kinked_stations = lambda p, d: base(p, d, rel=rel, floor=floor)
-    trk = load_track(TRACK, line_name="Kremser Bahn", ds=ds, cant="design_rule")
+    n = 256
+    trk, f, prof = kremser_case(ds, n)
     lim = trk.speed_limit * 3.6
     print(trk.n_stations, trk.speed_limit_source, np.nanmin(lim), np.nanmax(lim))
-    n = 256
-    f = np.random.default_rng(1).uniform(0.8, 1.05, n)
-    prof = speed_profile(trk, speed_factor=f, max_speed=100 / 3.6, acceleration=0.15, braking=0.35)
     print(prof.shape, prof.mean() * 3.6)
     const = dict(speed_kmh=prof.mean(axis=1) * 3.6)
     var = dict(speed_profile=prof)

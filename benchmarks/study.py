@@ -27,9 +27,10 @@ import tempfile
 import time
 from pathlib import Path
 
+from overhead import job_costs
+
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results" / "engine.json"
-DONE = re.compile(r"done in ([0-9.]+) s")
 STEPS = re.compile(r"\((\d+) runs x (\d+) stations x (\d+) cargos\)")
 
 
@@ -52,16 +53,8 @@ def clear_numba_cache() -> int:
 
 
 def job_seconds(logs: Path) -> dict[str, float]:
-    out: dict[str, float] = {}
-    for log in sorted(logs.rglob("*.log")):
-        rel = log.relative_to(logs)
-        rule = rel.parts[0] if len(rel.parts) > 1 else rel.stem
-        rule = {"design": "design_chunk"}.get(rule, rule)
-        for line in log.read_text(errors="replace").splitlines():
-            m = DONE.search(line)
-            if m:
-                out[rule] = out.get(rule, 0.0) + float(m.group(1))
-    return {k: round(v, 2) for k, v in sorted(out.items())}
+    """Per rule, the sum of its jobs' body seconds (:func:`overhead.job_costs`)."""
+    return {k: round(c["body_s"], 2) for k, c in sorted(job_costs(logs).items())}
 
 
 def targets(res: dict) -> dict:

@@ -223,5 +223,5 @@ def build_profile(track, p: dict[str, np.ndarray], channels=DEFAULT_CHANNELS, in
                 T[q, inputs.index(inp), names.index(s)] = cs[q]
     S = np.ascontiguousarray(np.stack([sig[s][0] for s in names]), dtype=float)
     mode = np.array([SIGNAL_MODES.index(sig[s][1]) for s in names], dtype=np.int64)
-    smooth = bool(getattr(track, "estimated", False))
-    return ProfileExcitation(tuple(inputs), names, S, mode, T, F if feed else None, smooth=smooth)
+    feed_terms = F if feed else None
+    return ProfileExcitation(tuple(inputs), names, S, mode, T, feed_terms, smooth=track.estimated)

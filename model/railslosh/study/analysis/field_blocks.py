@@ -42,9 +42,7 @@ from railslosh.study.analysis.segment_indices import (
     aggregate_sums,
     all_finite,
     ci_selection,
-    field_attrs,
     field_dataset,
-    mask_flat,
     refusal_error,
     segment_cis,
 )
@@ -192,10 +190,12 @@ def blocked_field(
         conf_level,
         plan,
         crs,
-    )
-    fld = mask_flat(fld, min_log_sd)
-    fld.attrs.update(
-        field_attrs(N, r, conf_level, seed, ci_segments, sel, second_order, min_log_sd)
+        N=N,
+        r=r,
+        seed=seed,
+        ci_segments=ci_segments,
+        second_order=second_order,
+        min_log_sd=min_log_sd,
     )
     stats = hot_spot_dataset(
         runs,

@@ -238,7 +238,7 @@ def field_indices(
     sums = aggregate_sums(rows, pieces, d, (n_rail, n_seg), second_order, r, max_elements)
     agg = [est.aggregate_of_sums(s, conf_level) for s in sums]
     del rows
-    out = field_dataset(
+    return field_dataset(
         runs,
         names,
         Y.shape,
@@ -253,12 +253,13 @@ def field_indices(
         conf_level,
         plan,
         crs,
+        N=N,
+        r=r,
+        seed=seed,
+        ci_segments=ci_segments,
+        second_order=second_order,
+        min_log_sd=min_log_sd,
     )
-    out = mask_flat(out, min_log_sd)
-    out.attrs.update(
-        field_attrs(N, r, conf_level, seed, ci_segments, sel, second_order, min_log_sd)
-    )
-    return out
 
 
 def field_attrs(N, r, conf_level, seed, ci_segments, sel, second_order, min_log_sd) -> dict:
@@ -347,10 +348,13 @@ def aggregate_sums(
 
 
 def field_dataset(
-    runs, names, shape, log_mean, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs
-):
+    runs, names, shape, log_mean, S1, ST, c1, cT, pieces, sel, agg, conf_level, plan, crs, *,
+    N, r, seed, ci_segments, second_order, min_log_sd,
+):  # fmt: skip
     """The field Dataset (docs/field.md's variables) of the pieces computed above: ``shape``
-    (runs, rails, segments), ``log_mean`` (rail, segment) the mean of ln damage."""
+    (runs, rails, segments), ``log_mean`` (rail, segment) the mean of ln damage; the flat
+    segments' indices masked (:func:`mask_flat`) and the settings as attributes
+    (:func:`field_attrs`)."""
     n, n_rail, n_seg = shape
     d = len(names)
     rails = [str(r) for r in runs["rail"].values] if "rail" in runs.coords else list(RAILS[:n_rail])
@@ -396,4 +400,8 @@ def field_dataset(
     coords = segment_coords(runs, plan, crs)
     coords["rail"] = ("rail", rails, {"long_name": "rail (right/left in the running direction)"})
     coords["parameter"] = ("parameter", names, {"long_name": "sampled parameter"})
-    return xr.Dataset(data, coords=coords)
+    out = mask_flat(xr.Dataset(data, coords=coords), min_log_sd)
+    out.attrs.update(
+        field_attrs(N, r, conf_level, seed, ci_segments, sel, second_order, min_log_sd)
+    )
+    return out
